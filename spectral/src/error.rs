@@ -1,0 +1,106 @@
+//! Errors of the `spectral` crate.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when building a delay system or computing its spectrum.
+///
+/// Each variant names what is wrong, so that a command line can report it as bad input.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum SpectralError {
+    /// A coefficient, matrix entry or delay is NaN or infinite.
+    #[error("{what} is not finite ({value})")]
+    NonFinite {
+        /// Which quantity.
+        what: String,
+        /// The offending value.
+        value: f64,
+    },
+    /// A delay is negative.
+    #[error("delay {index} is negative ({value})")]
+    NegativeDelay {
+        /// Position of the delay in its list.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// Two lists that must have the same length do not.
+    #[error("{what}: expected {expected}, found {found}")]
+    DimensionMismatch {
+        /// Which quantity.
+        what: String,
+        /// The length that was expected.
+        expected: usize,
+        /// The length that was found.
+        found: usize,
+    },
+    /// The quasi-polynomial is identically zero, so every complex number is a root.
+    #[error("the quasi-polynomial is identically zero")]
+    ZeroQuasiPolynomial,
+    /// A matrix is not square or is empty.
+    #[error("{what} must be a non-empty square matrix, found {rows} x {cols}")]
+    NotSquare {
+        /// Which matrix.
+        what: String,
+        /// Its number of rows.
+        rows: usize,
+        /// Its number of columns.
+        cols: usize,
+    },
+    /// A search region is empty, inverted or not finite.
+    #[error("invalid region [{re_min}, {re_max}] x [{im_min}, {im_max}]: {reason}")]
+    InvalidRegion {
+        /// Lower bound of the real part.
+        re_min: f64,
+        /// Upper bound of the real part.
+        re_max: f64,
+        /// Lower bound of the imaginary part.
+        im_min: f64,
+        /// Upper bound of the imaginary part.
+        im_max: f64,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// The method does not apply to this problem (for example a neutral system given to a
+    /// method for retarded ones).
+    #[error("{method} does not apply: {reason}")]
+    NotApplicable {
+        /// The method's name.
+        method: String,
+        /// Why.
+        reason: String,
+    },
+    /// A computation would need more memory than its budget allows.
+    #[error("{what} needs {needed} bytes, more than the budget of {budget} bytes")]
+    MemoryBudget {
+        /// What would be allocated.
+        what: String,
+        /// Bytes needed.
+        needed: u64,
+        /// Bytes allowed.
+        budget: u64,
+    },
+    /// An unknown method name.
+    #[error("unknown method `{0}`")]
+    UnknownMethod(String),
+    /// An option has a value outside its domain.
+    #[error("invalid option {name}: {reason}")]
+    InvalidOption {
+        /// The option.
+        name: String,
+        /// Why it is rejected.
+        reason: String,
+    },
+}
+
+/// Checks that `value` is finite, naming it otherwise.
+pub(crate) fn check_finite(what: impl FnOnce() -> String, value: f64) -> Result<(), SpectralError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(SpectralError::NonFinite {
+            what: what(),
+            value,
+        })
+    }
+}

@@ -1,0 +1,16 @@
+//! Spectra of linear delay differential equations.
+//!
+//! - [`QuasiPolynomial`]: `h(s) = sum_j p_j(s) e^{-s tau_j}`, its evaluation and derivative,
+//!   and its classification as retarded or neutral.
+//! - [`LinearDelaySystem`]: `x'(t) = A0 x(t) + sum_k A_k x(t - tau_k)`, its characteristic matrix
+//!   `M(s)`, `M'(s)`, and the exact expansion of `det M(s)`.
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod linear_system;
+pub mod quasi_polynomial;
+
+pub use error::SpectralError;
+pub use linear_system::{DelayedTerm, LinearDelaySystem};
+pub use num_complex::Complex64;
+pub use quasi_polynomial::{DelayType, QuasiPolynomial};

@@ -1,0 +1,299 @@
+//! Linear delay systems `x'(t) = A0 x(t) + sum_k A_k x(t - tau_k)`.
+//!
+//! Substituting `x = v e^{s t}` gives the characteristic matrix
+//! `M(s) = s I - A0 - sum_k A_k e^{-s tau_k}`; the roots of the characteristic quasi-polynomial
+//! `det M(s)` are the eigenvalues of the system (Hale & Verduyn Lunel, *Introduction to
+//! Functional Differential Equations*, Springer 1993, ch. 7).
+//!
+//! # Exact expansion of `det M(s)`
+//! Every entry of `M` is affine in the variables `(s, z_1, ..., z_K)`, `z_k = e^{-s tau_k}`, so
+//! `det M` is a polynomial of total degree `n` in them. [`LinearDelaySystem::characteristic_quasi_polynomial`]
+//! computes it exactly, without interpolation: the Leibniz sum is evaluated by dynamic programming
+//! over the set of columns already used (`O(2^n n)` products of multivariate polynomials), which
+//! involves no division. Each monomial `s^a z_1^{m_1} ... z_K^{m_K}` is a term
+//! `s^a e^{-s (m_1 tau_1 + ... + m_K tau_K)}`; monomials with the same total delay are merged.
+//! Alongside each coefficient the sum of the magnitudes of its contributions is carried, and a
+//! coefficient below `(n + 2) * 4 eps` of that sum is cancellation noise and set to zero.
+
+use std::collections::HashMap;
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+
+use crate::error::{check_finite, SpectralError};
+use crate::quasi_polynomial::{exp_neg, QuasiPolynomial, DELAY_MERGE_TOLERANCE};
+
+/// One delayed term `A_k x(t - tau_k)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DelayedTerm {
+    /// The delay `tau_k >= 0`.
+    pub tau: f64,
+    /// The matrix `A_k`.
+    pub matrix: DMatrix<f64>,
+}
+
+/// `x'(t) = A0 x(t) + sum_k A_k x(t - tau_k)`, validated: square matrices of one size, finite
+/// entries, non-negative delays.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearDelaySystem {
+    a0: DMatrix<f64>,
+    delayed: Vec<DelayedTerm>,
+}
+
+impl LinearDelaySystem {
+    /// Builds and validates the system.
+    ///
+    /// # Errors
+    /// A non-square or empty `A0`, an `A_k` of another size, a non-finite entry or delay, or a
+    /// negative delay.
+    pub fn new(a0: DMatrix<f64>, delayed: Vec<DelayedTerm>) -> Result<Self, SpectralError> {
+        let n = a0.nrows();
+        if n == 0 || a0.ncols() != n {
+            return Err(SpectralError::NotSquare {
+                what: "A0".into(),
+                rows: a0.nrows(),
+                cols: a0.ncols(),
+            });
+        }
+        for (idx, &v) in a0.iter().enumerate() {
+            check_finite(|| format!("A0[{}][{}]", idx % n, idx / n), v)?;
+        }
+        for (k, term) in delayed.iter().enumerate() {
+            check_finite(|| format!("tau of delayed term {k}"), term.tau)?;
+            if term.tau < 0.0 {
+                return Err(SpectralError::NegativeDelay {
+                    index: k,
+                    value: term.tau,
+                });
+            }
+            if term.matrix.nrows() != n || term.matrix.ncols() != n {
+                return Err(SpectralError::DimensionMismatch {
+                    what: format!("size of A_{} (rows and columns must equal those of A0)", k + 1),
+                    expected: n,
+                    found: if term.matrix.nrows() != n {
+                        term.matrix.nrows()
+                    } else {
+                        term.matrix.ncols()
+                    },
+                });
+            }
+            for (idx, &v) in term.matrix.iter().enumerate() {
+                check_finite(|| format!("A_{}[{}][{}]", k + 1, idx % n, idx / n), v)?;
+            }
+        }
+        Ok(Self { a0, delayed })
+    }
+
+    /// The state dimension `n`.
+    pub fn dim(&self) -> usize {
+        self.a0.nrows()
+    }
+
+    /// `A0`.
+    pub fn a0(&self) -> &DMatrix<f64> {
+        &self.a0
+    }
+
+    /// The delayed terms.
+    pub fn delayed(&self) -> &[DelayedTerm] {
+        &self.delayed
+    }
+
+    /// The delays `tau_k` in the order given.
+    pub fn delays(&self) -> Vec<f64> {
+        self.delayed.iter().map(|t| t.tau).collect()
+    }
+
+    /// The largest delay (0 for an ODE).
+    pub fn max_delay(&self) -> f64 {
+        self.delayed.iter().map(|t| t.tau).fold(0.0, f64::max)
+    }
+
+    /// `M(s) = s I - A0 - sum_k A_k e^{-s tau_k}`.
+    pub fn characteristic_matrix(&self, s: Complex64) -> DMatrix<Complex64> {
+        let n = self.dim();
+        let mut m = DMatrix::from_fn(n, n, |i, j| Complex64::from(-self.a0[(i, j)]));
+        for i in 0..n {
+            m[(i, i)] += s;
+        }
+        for term in &self.delayed {
+            let e = exp_neg(s, term.tau);
+            for (dst, &a) in m.iter_mut().zip(term.matrix.iter()) {
+                if a != 0.0 {
+                    *dst -= e * a;
+                }
+            }
+        }
+        m
+    }
+
+    /// `M'(s) = I + sum_k tau_k A_k e^{-s tau_k}`.
+    pub fn characteristic_matrix_derivative(&self, s: Complex64) -> DMatrix<Complex64> {
+        let n = self.dim();
+        let mut m = DMatrix::from_fn(n, n, |i, j| {
+            Complex64::new(if i == j { 1.0 } else { 0.0 }, 0.0)
+        });
+        for term in &self.delayed {
+            let e = exp_neg(s, term.tau) * term.tau;
+            for (dst, &a) in m.iter_mut().zip(term.matrix.iter()) {
+                if a != 0.0 {
+                    *dst += e * a;
+                }
+            }
+        }
+        m
+    }
+
+    /// `det M(s)` by LU decomposition (partial pivoting).
+    pub fn characteristic_determinant(&self, s: Complex64) -> Complex64 {
+        self.characteristic_matrix(s).lu().determinant()
+    }
+
+    /// The induced infinity norms `(||A0||, [||A_k||])`, used to bound where roots can lie.
+    pub fn matrix_norms(&self) -> (f64, Vec<f64>) {
+        (
+            inf_norm(&self.a0),
+            self.delayed.iter().map(|t| inf_norm(&t.matrix)).collect(),
+        )
+    }
+
+    /// The exact expansion of `det M(s)` as a quasi-polynomial (see the module docs).
+    pub fn characteristic_quasi_polynomial(&self) -> QuasiPolynomial {
+        let n = self.dim();
+        let k = self.delayed.len();
+        // Entry (i, j) of M as a list of (monomial, coefficient); a monomial is the exponent of s
+        // followed by the exponents of z_1..z_K.
+        let entry = |i: usize, j: usize| -> Vec<(Vec<u8>, f64)> {
+            let mut terms = Vec::with_capacity(k + 2);
+            if i == j {
+                let mut mono = vec![0u8; k + 1];
+                mono[0] = 1;
+                terms.push((mono, 1.0));
+            }
+            if self.a0[(i, j)] != 0.0 {
+                terms.push((vec![0u8; k + 1], -self.a0[(i, j)]));
+            }
+            for (kk, term) in self.delayed.iter().enumerate() {
+                let a = term.matrix[(i, j)];
+                if a != 0.0 {
+                    let mut mono = vec![0u8; k + 1];
+                    mono[kk + 1] = 1;
+                    terms.push((mono, -a));
+                }
+            }
+            terms
+        };
+        let entries: Vec<Vec<Vec<(Vec<u8>, f64)>>> =
+            (0..n).map(|i| (0..n).map(|j| entry(i, j)).collect()).collect();
+
+        // layer[mask] = signed sum over partial permutations using the columns in `mask` for
+        // the first popcount(mask) rows; each coefficient carries (value, sum of magnitudes).
+        type Poly = HashMap<Vec<u8>, (f64, f64)>;
+        let mut layer: HashMap<u32, Poly> = HashMap::new();
+        layer.insert(0, HashMap::from([(vec![0u8; k + 1], (1.0, 1.0))]));
+        for row in entries.iter() {
+            let mut next: HashMap<u32, Poly> = HashMap::new();
+            for (&mask, poly) in &layer {
+                for (col, terms) in row.iter().enumerate() {
+                    if mask & (1 << col) != 0 || terms.is_empty() {
+                        continue;
+                    }
+                    let inversions = (mask >> (col + 1)).count_ones();
+                    let sign = if inversions % 2 == 0 { 1.0 } else { -1.0 };
+                    let target = next.entry(mask | (1 << col)).or_default();
+                    for (mono, &(value, magnitude)) in poly {
+                        for (emono, c) in terms {
+                            let product: Vec<u8> =
+                                mono.iter().zip(emono).map(|(a, b)| a + b).collect();
+                            let slot = target.entry(product).or_insert((0.0, 0.0));
+                            slot.0 += sign * value * c;
+                            slot.1 += magnitude * c.abs();
+                        }
+                    }
+                }
+            }
+            layer = next;
+        }
+        let full = (1u32 << n) - 1;
+        let det = layer.remove(&full).unwrap_or_default();
+
+        // Collect monomials by total delay.
+        let mut terms: Vec<(f64, usize, f64, f64)> = det
+            .into_iter()
+            .map(|(mono, (value, magnitude))| {
+                let delay: f64 = mono[1..]
+                    .iter()
+                    .zip(&self.delayed)
+                    .map(|(&m, t)| f64::from(m) * t.tau)
+                    .sum();
+                (delay, usize::from(mono[0]), value, magnitude)
+            })
+            .collect();
+        terms.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut delays: Vec<f64> = Vec::new();
+        let mut rows: Vec<Vec<(f64, f64)>> = Vec::new();
+        for (delay, power, value, magnitude) in terms {
+            let same = delays.last().is_some_and(|&d: &f64| {
+                (d - delay).abs() <= DELAY_MERGE_TOLERANCE * d.abs().max(delay.abs()).max(1.0)
+            });
+            if !same {
+                delays.push(delay);
+                rows.push(vec![(0.0, 0.0); n + 1]);
+            }
+            let slot = &mut rows.last_mut().expect("pushed above")[power];
+            slot.0 += value;
+            slot.1 += magnitude;
+        }
+        let noise = 4.0 * f64::EPSILON * (n as f64 + 2.0);
+        let coefficients: Vec<Vec<f64>> = rows
+            .into_iter()
+            .map(|row| {
+                row.into_iter()
+                    .map(|(v, m)| if v.abs() <= noise * m { 0.0 } else { v })
+                    .collect()
+            })
+            .collect();
+        QuasiPolynomial::new(delays, coefficients)
+            .expect("det M(s) has leading term s^n, so it is never zero")
+    }
+}
+
+fn inf_norm(m: &DMatrix<f64>) -> f64 {
+    m.row_iter()
+        .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scalar_system_expands_to_s_minus_a_minus_b_e() {
+        let sys = LinearDelaySystem::new(
+            DMatrix::from_element(1, 1, -2.0),
+            vec![DelayedTerm {
+                tau: 0.5,
+                matrix: DMatrix::from_element(1, 1, 3.0),
+            }],
+        )
+        .unwrap();
+        let q = sys.characteristic_quasi_polynomial();
+        assert_eq!(q.delays(), &[0.0, 0.5]);
+        assert_eq!(q.coefficients(), &[vec![2.0, 1.0], vec![-3.0]]);
+    }
+
+    #[test]
+    fn rejects_mismatched_sizes() {
+        let r = LinearDelaySystem::new(
+            DMatrix::zeros(2, 2),
+            vec![DelayedTerm {
+                tau: 1.0,
+                matrix: DMatrix::zeros(3, 3),
+            }],
+        );
+        assert!(matches!(r, Err(SpectralError::DimensionMismatch { .. })));
+        let r = LinearDelaySystem::new(DMatrix::zeros(2, 3), vec![]);
+        assert!(matches!(r, Err(SpectralError::NotSquare { .. })));
+    }
+}
