@@ -1,1 +1,21 @@
-//! Torsional delayed resonators.
+//! Torsional delayed resonators (DRs) for driveline vibrations, after "Extended Torsional Delayed
+//! Resonators as Applied to Reduce Driveline Vibrations", with the paper's errors corrected
+//! (`docs/corrections.md`).
+//!
+//! - [`params`]: Table 1.
+//! - [`tuning`]: classical and extended DR tuning laws (eqs. 4-5, 9-11, corrected).
+//! - [`coupled`]: the coupled DR + primary system (eqs. 12-17, corrected) as a linear delay
+//!   system for the `spectral` crate.
+//! - [`problem`]: TOML problem files.
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod coupled;
+pub mod error;
+pub mod params;
+pub mod problem;
+pub mod tuning;
+
+pub use error::{Error, ModelError, ProblemError};
+pub use params::Parameters;
+pub use tuning::{Tuning, Variant};

@@ -1,0 +1,136 @@
+//! The coupled system: the primary inertia `J_1` on its shaft `k_1, b_1`, carrying the absorber
+//! (paper eqs. 12-13, corrected).
+//!
+//! With state `x = [th_a, th_a', th_1, th_1']` and the feedback
+//! `u = g_v th_a'(t - tau) + g_p th_a(t)`:
+//! ```text
+//! x'(t) = A0 x(t) + A1 x(t - tau) + B f(t),
+//! A0 = [[0, 1, 0, 0],
+//!       [-(k_a - g_p)/J_a, -b_a/J_a,  k_a/J_a,          b_a/J_a],
+//!       [0, 0, 0, 1],
+//!       [ (k_a - g_p)/J_1,  b_a/J_1, -(k_a + k_1)/J_1, -(b_a + b_1)/J_1]],
+//! A1[1][1] = g_v/J_a,  A1[3][1] = -g_v/J_1  (0-based; zero elsewhere),  B = [0, 0, 0, 1/J_1].
+//! ```
+//! The paper's eq. 16 puts `g_p` into the delayed matrix, but `g_p th_a(t)` is not delayed; its
+//! eq. 15 is typeset with an extra row. `det(sI - A0 - A1 e^{-s tau})` is
+//! ```text
+//! s^4 + s^3 ((b_a + b_1)/J_1 + (b_a - g_v e^{-s tau})/J_a)
+//!     + s^2 ((k_a - g_p)/J_a + (k_a + k_1)/J_1 + b_1 (b_a - g_v e^{-s tau})/(J_a J_1))
+//!     + s (b_1 (k_a - g_p) + k_1 (b_a - g_v e^{-s tau}))/(J_a J_1)
+//!     + k_1 (k_a - g_p)/(J_a J_1),
+//! ```
+//! whose constant term the paper's eq. 17 prints as `b_1 (k_a - g_p)/(J_a J_1)`.
+//! The system is retarded: the delay never multiplies the highest derivative.
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+use spectral::{DelayedTerm, LinearDelaySystem};
+
+use crate::params::Parameters;
+use crate::tuning::Tuning;
+
+/// Index of `th_1` in the state vector.
+pub const THETA_1: usize = 2;
+/// Index of `th_a` in the state vector.
+pub const THETA_A: usize = 0;
+
+/// The primary system with a tuned absorber.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoupledSystem {
+    /// Physical parameters.
+    pub params: Parameters,
+    /// The absorber's tuning.
+    pub tuning: Tuning,
+}
+
+impl CoupledSystem {
+    /// Couples the absorber tuned by `tuning` to the primary of `params`.
+    pub fn new(params: Parameters, tuning: Tuning) -> Self {
+        Self { params, tuning }
+    }
+
+    /// `A0` (see the module docs).
+    pub fn a0(&self) -> DMatrix<f64> {
+        let Parameters {
+            k_a,
+            b_a,
+            j_a,
+            k_1,
+            b_1,
+            j_1,
+        } = self.params;
+        let k_eff = k_a - self.tuning.g_p;
+        DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0,
+                1.0,
+                0.0,
+                0.0,
+                -k_eff / j_a,
+                -b_a / j_a,
+                k_a / j_a,
+                b_a / j_a,
+                0.0,
+                0.0,
+                0.0,
+                1.0,
+                k_eff / j_1,
+                b_a / j_1,
+                -(k_a + k_1) / j_1,
+                -(b_a + b_1) / j_1,
+            ],
+        )
+    }
+
+    /// `A1` (see the module docs).
+    pub fn a1(&self) -> DMatrix<f64> {
+        let mut a1 = DMatrix::zeros(4, 4);
+        a1[(1, 1)] = self.tuning.g_v / self.params.j_a;
+        a1[(3, 1)] = -self.tuning.g_v / self.params.j_1;
+        a1
+    }
+
+    /// The forcing vector `B = [0, 0, 0, 1/J_1]` of a torque `f(t)` on the primary.
+    pub fn forcing_vector(&self) -> Vec<f64> {
+        vec![0.0, 0.0, 0.0, 1.0 / self.params.j_1]
+    }
+
+    /// The linear delay system `x' = A0 x + A1 x(t - tau)`. A zero delay (the extended DR on
+    /// branch 1 with `alpha = 1`) or a zero gain (the passive absorber) is folded into `A0`, so
+    /// the result then has no delayed term.
+    pub fn linear_system(&self) -> LinearDelaySystem {
+        let mut a0 = self.a0();
+        let a1 = self.a1();
+        let delayed = if self.tuning.g_v == 0.0 {
+            vec![]
+        } else if self.tuning.tau == 0.0 {
+            a0 += a1;
+            vec![]
+        } else {
+            vec![DelayedTerm {
+                tau: self.tuning.tau,
+                matrix: a1,
+            }]
+        };
+        LinearDelaySystem::new(a0, delayed)
+            .expect("validated parameters and tuning give finite square matrices")
+    }
+
+    /// The complex frequency response `X(j w) = M(j w)^{-1} B` of the state to `f = e^{j w t}`;
+    /// `None` when `M(j w)` is singular (a root on the imaginary axis at `w`).
+    pub fn frequency_response(&self, omega: f64) -> Option<Vec<Complex64>> {
+        let sys = self.linear_system();
+        let m = sys.characteristic_matrix(Complex64::new(0.0, omega));
+        let b = DVector::from_iterator(4, self.forcing_vector().into_iter().map(Complex64::from));
+        m.lu().solve(&b).map(|x| x.iter().copied().collect())
+    }
+
+    /// The receptance `|Theta_1 / F (j w)|` [rad/(N m)]: the steady-state amplitude of `th_1`
+    /// per unit torque amplitude at `w` (when the coupled system is stable).
+    pub fn receptance(&self, omega: f64) -> f64 {
+        self.frequency_response(omega)
+            .map_or(f64::INFINITY, |x| x[THETA_1].norm())
+    }
+}

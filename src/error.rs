@@ -1,0 +1,101 @@
+//! Errors of the root package.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// Invalid model parameters or tuning requests.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// A parameter is NaN or infinite.
+    #[error("{field} is not finite ({value})")]
+    NonFinite {
+        /// The parameter's name.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A parameter that must be positive (or non-negative) is not.
+    #[error("{field} must be {} (found {value})", if *strictly { "positive" } else { "non-negative" })]
+    NotPositive {
+        /// The parameter's name.
+        field: String,
+        /// Its value.
+        value: f64,
+        /// Whether zero is excluded too.
+        strictly: bool,
+    },
+    /// Delay branches are numbered from 1.
+    #[error("delay branch must be at least 1 (found {0})")]
+    BranchZero(u32),
+    /// The requested delay branch gives a negative delay, so it does not exist at this
+    /// frequency.
+    #[error("delay branch {branch} does not exist at w = {omega} rad/s: it gives tau = {tau} s < 0")]
+    NegativeDelayBranch {
+        /// The branch.
+        branch: u32,
+        /// The frequency [rad/s].
+        omega: f64,
+        /// The (negative) delay it would give [s].
+        tau: f64,
+    },
+    /// Both or neither of `freq_hz` and `wbar` were given.
+    #[error("give exactly one of freq_hz and wbar")]
+    FrequencyChoice,
+}
+
+/// A problem file that cannot be read or is invalid; names the file and, where known, the field.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum ProblemError {
+    /// The file cannot be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML or does not match the format (unknown field, wrong type).
+    #[error("{file}: {message}")]
+    Syntax {
+        /// The file.
+        file: PathBuf,
+        /// The parser's message, which names the field and the line.
+        message: String,
+    },
+    /// A field has an invalid value.
+    #[error("{file}: field `{field}`: {message}")]
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// The field's path (e.g. `resonator.params.j_a`).
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file holds no problem section, or more than one.
+    #[error("{file}: expected exactly one of [quasi_polynomial], [linear_system], [resonator]; found {found}")]
+    Sections {
+        /// The file.
+        file: PathBuf,
+        /// What was found.
+        found: String,
+    },
+}
+
+/// Any error of the root package.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// Bad model parameters or tuning.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// A bad problem file.
+    #[error(transparent)]
+    Problem(#[from] ProblemError),
+    /// An error of the spectral crate.
+    #[error(transparent)]
+    Spectral(#[from] spectral::SpectralError),
+}
