@@ -107,17 +107,17 @@ fn check_frequency(omega: f64) -> Result<(), ModelError> {
 }
 
 /// The velocity gain and delay that put `+- j w` on the imaginary axis of
-/// `J_a s^2 + b_a s + k_eff - g s e^{-s tau}` (the classical laws with stiffness `k_eff`).
+/// `J_a s^2 + b_a s + k_eff - g s e^{-s tau}` (the classical laws), given the detuning
+/// `k_eff - J_a w^2`.
 fn velocity_gain_and_delay(
     params: &Parameters,
-    k_eff: f64,
+    detuning: f64,
     omega: f64,
     branch: u32,
 ) -> Result<(f64, f64), ModelError> {
     if branch == 0 {
         return Err(ModelError::BranchZero(branch));
     }
-    let detuning = k_eff - params.j_a * omega * omega;
     let damping = params.b_a * omega;
     let g = damping.hypot(detuning) / omega;
     let tau = (detuning.atan2(damping) + 2.0 * PI * f64::from(branch - 1)) / omega;
@@ -134,7 +134,8 @@ fn velocity_gain_and_delay(
 pub fn classical(params: &Parameters, omega: f64, branch: u32) -> Result<Tuning, ModelError> {
     params.validate()?;
     check_frequency(omega)?;
-    let (g, tau) = velocity_gain_and_delay(params, params.k_a, omega, branch)?;
+    let detuning = params.k_a - params.j_a * omega * omega;
+    let (g, tau) = velocity_gain_and_delay(params, detuning, omega, branch)?;
     Ok(Tuning {
         variant: Variant::Classical,
         omega,
@@ -165,7 +166,10 @@ pub fn extended(
         });
     }
     let g_p = params.k_a - alpha * params.j_a * omega * omega;
-    let (g_v, tau) = velocity_gain_and_delay(params, params.k_a - g_p, omega, branch)?;
+    // k_a - g_p - J_a w^2 = (alpha - 1) J_a w^2, computed without the cancellation of the
+    // subtraction, so that alpha = 1 gives exactly g_v = b_a and tau = 2 pi (l - 1) / w.
+    let detuning = (alpha - 1.0) * params.j_a * omega * omega;
+    let (g_v, tau) = velocity_gain_and_delay(params, detuning, omega, branch)?;
     Ok(Tuning {
         variant: Variant::Extended,
         omega,
