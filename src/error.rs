@@ -31,7 +31,9 @@ pub enum ModelError {
     BranchZero(u32),
     /// The requested delay branch gives a negative delay, so it does not exist at this
     /// frequency.
-    #[error("delay branch {branch} does not exist at w = {omega} rad/s: it gives tau = {tau} s < 0")]
+    #[error(
+        "delay branch {branch} does not exist at w = {omega} rad/s: it gives tau = {tau} s < 0"
+    )]
     NegativeDelayBranch {
         /// The branch.
         branch: u32,

@@ -237,7 +237,10 @@ fn finite(field: &str, value: f64, invalid: &Invalid<'_>) -> Result<(), ProblemE
     if value.is_finite() {
         Ok(())
     } else {
-        Err(invalid(field.into(), format!("{value} is not a finite number")))
+        Err(invalid(
+            field.into(),
+            format!("{value} is not a finite number"),
+        ))
     }
 }
 
@@ -270,7 +273,11 @@ fn parse_quasi_polynomial(
     }
     for (j, row) in raw.coefficients.iter().enumerate() {
         for (i, &c) in row.iter().enumerate() {
-            finite(&format!("quasi_polynomial.coefficients[{j}][{i}]"), c, invalid)?;
+            finite(
+                &format!("quasi_polynomial.coefficients[{j}][{i}]"),
+                c,
+                invalid,
+            )?;
         }
     }
     QuasiPolynomial::new(raw.delays, raw.coefficients)
@@ -359,7 +366,10 @@ fn model_error(field_prefix: &str, e: ModelError, invalid: &Invalid<'_>) -> Prob
     invalid(field, e.to_string())
 }
 
-fn parse_resonator(raw: RawResonator, invalid: &Invalid<'_>) -> Result<CoupledSystem, ProblemError> {
+fn parse_resonator(
+    raw: RawResonator,
+    invalid: &Invalid<'_>,
+) -> Result<CoupledSystem, ProblemError> {
     raw.params
         .validate()
         .map_err(|e| model_error("resonator", e, invalid))?;

@@ -12,13 +12,26 @@ fn dde(args: &[&str]) -> std::process::Output {
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = dde(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("one JSON object")
 }
 
 #[test]
 fn tune_prints_the_table_2_row() {
-    let v = json(&["tune", "--variant", "extended", "--freq-hz", "80", "--branch", "2", "--json"]);
+    let v = json(&[
+        "tune",
+        "--variant",
+        "extended",
+        "--freq-hz",
+        "80",
+        "--branch",
+        "2",
+        "--json",
+    ]);
     assert_eq!(v["variant"], "extended");
     assert_eq!(v["branch"], 2);
     assert_eq!(format!("{:.0}", v["g_p"].as_f64().unwrap()), "-1954");
@@ -31,7 +44,14 @@ fn tune_prints_the_table_2_row() {
 
 #[test]
 fn tune_classical_reports_g_as_g_v() {
-    let v = json(&["tune", "--variant", "classical", "--freq-hz", "30", "--json"]);
+    let v = json(&[
+        "tune",
+        "--variant",
+        "classical",
+        "--freq-hz",
+        "30",
+        "--json",
+    ]);
     assert_eq!(v["g_p"].as_f64().unwrap(), 0.0);
     assert_eq!(format!("{:.4}", v["g_v"].as_f64().unwrap()), "0.0101");
     assert_eq!(format!("{:.3}", v["tau"].as_f64().unwrap()), "0.034");
@@ -48,12 +68,36 @@ fn tune_table_output_is_readable() {
 #[test]
 fn tune_rejects_bad_input_with_status_2() {
     for args in [
-        &["tune", "--variant", "classical", "--freq-hz", "80", "--branch", "1"][..],
+        &[
+            "tune",
+            "--variant",
+            "classical",
+            "--freq-hz",
+            "80",
+            "--branch",
+            "1",
+        ][..],
         &["tune", "--variant", "classical", "--freq-hz", "-3"],
         &["tune", "--variant", "classical", "--freq-hz", "NaN"],
         &["tune", "--variant", "bogus", "--freq-hz", "30"],
-        &["tune", "--variant", "extended", "--freq-hz", "30", "--param", "j_a=-1"],
-        &["tune", "--variant", "extended", "--freq-hz", "30", "--param", "x=1"],
+        &[
+            "tune",
+            "--variant",
+            "extended",
+            "--freq-hz",
+            "30",
+            "--param",
+            "j_a=-1",
+        ],
+        &[
+            "tune",
+            "--variant",
+            "extended",
+            "--freq-hz",
+            "30",
+            "--param",
+            "x=1",
+        ],
         &["tune", "--variant", "extended"],
     ] {
         let out = dde(args);

@@ -127,7 +127,10 @@ fn expansion_equals_lu_determinant_of_random_systems() {
                     let expanded = q.eval(s);
                     let lu = sys.characteristic_determinant(s);
                     let err = (expanded - lu).norm() / lu.norm().max(expanded.norm());
-                    assert!(err < 1e-12, "n={n} k={k} trial={trial} s={s}: rel err {err}");
+                    assert!(
+                        err < 1e-12,
+                        "n={n} k={k} trial={trial} s={s}: rel err {err}"
+                    );
                     checked += 1;
                 }
             }

@@ -26,7 +26,11 @@ fn table_2_extended_dr_every_printed_digit() {
     for (hz, wbar, g_p, g_v, tau) in rows {
         let t = extended(&p, omega(hz), 1.0, 2).unwrap();
         let wbar_decimals = wbar.split('.').nth(1).map_or(0, str::len);
-        assert_eq!(printed(t.omega / p.natural_frequency(), wbar_decimals), wbar, "wbar at {hz} Hz");
+        assert_eq!(
+            printed(t.omega / p.natural_frequency(), wbar_decimals),
+            wbar,
+            "wbar at {hz} Hz"
+        );
         let d = |s: &str| s.split('.').nth(1).map_or(0, str::len);
         assert_eq!(printed(t.g_p, d(g_p)), g_p, "g_p at {hz} Hz");
         assert_eq!(printed(t.g_v, d(g_v)), g_v, "g_v at {hz} Hz");
@@ -91,7 +95,10 @@ fn a_branch_with_negative_delay_is_an_error_not_a_clamp() {
         other => panic!("expected a negative-delay error, got {other:?}"),
     }
     assert!(classical(&p, w, 2).unwrap().tau > 0.0);
-    assert!(matches!(classical(&p, w, 0), Err(ModelError::BranchZero(0))));
+    assert!(matches!(
+        classical(&p, w, 0),
+        Err(ModelError::BranchZero(0))
+    ));
 }
 
 #[test]

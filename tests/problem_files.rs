@@ -28,8 +28,14 @@ fn assert_rejected(name: &str, text: &str, field: &str) {
     let path = write_temp(name, text);
     let err = Problem::from_file(&path).expect_err(name);
     let message = err.to_string();
-    assert!(message.contains(name), "{name}: `{message}` does not name the file");
-    assert!(message.contains(field), "{name}: `{message}` does not name `{field}`");
+    assert!(
+        message.contains(name),
+        "{name}: `{message}` does not name the file"
+    );
+    assert!(
+        message.contains(field),
+        "{name}: `{message}` does not name `{field}`"
+    );
     let out = dde(&["show", path.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2), "{name}: exit status");
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -188,7 +194,10 @@ fn zero_quasi_polynomial_and_missing_sections() {
         Problem::from_file(&path),
         Err(ProblemError::Sections { .. })
     ));
-    assert_eq!(dde(&["show", path.to_str().unwrap()]).status.code(), Some(2));
+    assert_eq!(
+        dde(&["show", path.to_str().unwrap()]).status.code(),
+        Some(2)
+    );
     let both = write_temp(
         "both.toml",
         "[quasi_polynomial]\ndelays = [0.0]\ncoefficients = [[1.0, 1.0]]\n[linear_system]\na0 = [[1.0]]\n",

@@ -68,7 +68,10 @@ impl LinearDelaySystem {
             }
             if term.matrix.nrows() != n || term.matrix.ncols() != n {
                 return Err(SpectralError::DimensionMismatch {
-                    what: format!("size of A_{} (rows and columns must equal those of A0)", k + 1),
+                    what: format!(
+                        "size of A_{} (rows and columns must equal those of A0)",
+                        k + 1
+                    ),
                     expected: n,
                     found: if term.matrix.nrows() != n {
                         term.matrix.nrows()
@@ -163,7 +166,7 @@ impl LinearDelaySystem {
         let k = self.delayed.len();
         // Entry (i, j) of M as a list of (monomial, coefficient); a monomial is the exponent of s
         // followed by the exponents of z_1..z_K.
-        let entry = |i: usize, j: usize| -> Vec<(Vec<u8>, f64)> {
+        let entry = |i: usize, j: usize| -> EntryTerms {
             let mut terms = Vec::with_capacity(k + 2);
             if i == j {
                 let mut mono = vec![0u8; k + 1];
@@ -183,8 +186,9 @@ impl LinearDelaySystem {
             }
             terms
         };
-        let entries: Vec<Vec<Vec<(Vec<u8>, f64)>>> =
-            (0..n).map(|i| (0..n).map(|j| entry(i, j)).collect()).collect();
+        let entries: Vec<Vec<EntryTerms>> = (0..n)
+            .map(|i| (0..n).map(|j| entry(i, j)).collect())
+            .collect();
 
         // layer[mask] = signed sum over partial permutations using the columns in `mask` for
         // the first popcount(mask) rows; each coefficient carries (value, sum of magnitudes).
@@ -257,6 +261,10 @@ impl LinearDelaySystem {
             .expect("det M(s) has leading term s^n, so it is never zero")
     }
 }
+
+/// The terms `(monomial, coefficient)` of one entry of `M`; a monomial is the exponent of `s`
+/// followed by the exponents of `z_1..z_K`.
+type EntryTerms = Vec<(Vec<u8>, f64)>;
 
 fn inf_norm(m: &DMatrix<f64>) -> f64 {
     m.row_iter()

@@ -22,8 +22,13 @@ pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
     let qp = problem.quasi_polynomial();
     let delays: Vec<f64> = match &problem.kind {
-        ProblemKind::QuasiPolynomial(q) => q.delays().iter().copied().filter(|&t| t > 0.0).collect(),
-        _ => problem.linear_system().map(|s| s.delays()).unwrap_or_default(),
+        ProblemKind::QuasiPolynomial(q) => {
+            q.delays().iter().copied().filter(|&t| t > 0.0).collect()
+        }
+        _ => problem
+            .linear_system()
+            .map(|s| s.delays())
+            .unwrap_or_default(),
     };
     let delay_type = qp.delay_type();
     let tuning = match &problem.kind {
@@ -55,7 +60,11 @@ pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
         format!("dim       {}", problem.dim()),
         format!(
             "delays    [{}]",
-            delays.iter().map(|d| super::fmt_num(*d)).collect::<Vec<_>>().join(", ")
+            delays
+                .iter()
+                .map(|d| super::fmt_num(*d))
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
         format!("type      {delay_type}"),
     ];
@@ -71,12 +80,18 @@ pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
         ));
     }
     out.push("characteristic quasi-polynomial h(s) = sum_j p_j(s) e^{-s tau_j}:".into());
-    out.push(format!("  {:>12}  coefficients of p_j, ascending powers of s", "tau_j"));
+    out.push(format!(
+        "  {:>12}  coefficients of p_j, ascending powers of s",
+        "tau_j"
+    ));
     for (tau, row) in qp.delays().iter().zip(qp.coefficients()) {
         out.push(format!(
             "  {:>12}  [{}]",
             super::fmt_num(*tau),
-            row.iter().map(|c| format!("{c:.10e}")).collect::<Vec<_>>().join(", ")
+            row.iter()
+                .map(|c| format!("{c:.10e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
     }
     Ok(out.join("\n"))

@@ -1,0 +1,3 @@
+//! One module per figure; each `build()` computes its data through the root library.
+
+pub mod tuning;

@@ -1,0 +1,411 @@
+//! A small declarative figure model, rendered by plotters to any backend (SVG and PNG) and
+//! written as CSV.
+//!
+//! Each figure is data: panels holding series, shaded bands, marker lines and notes. One
+//! renderer, generic over [`DrawingBackend`], draws every figure, so a figure's CSV always holds
+//! exactly the numbers drawn (one row per point: `panel,series,x,y`).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::FigureError;
+
+/// The bundled font (DejaVu Sans; licence in `figures/assets/DejaVuSans-LICENSE.txt`).
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// Registers the bundled font as `sans-serif`, so that PNG text needs no system font library.
+pub fn register_font() -> Result<(), FigureError> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| FigureError::Render("the bundled font cannot be parsed".into()))
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Style {
+    /// A solid line.
+    Line,
+    /// A dashed line.
+    Dashed,
+    /// Markers only.
+    Points,
+}
+
+/// One curve or point set.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// The points; a NaN `y` breaks a line (a gap).
+    pub points: Vec<(f64, f64)>,
+    /// Line or markers.
+    pub style: Style,
+    /// Index into the palette.
+    pub color: usize,
+}
+
+impl Series {
+    /// A solid line.
+    pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>, color: usize) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            style: Style::Line,
+            color,
+        }
+    }
+
+    /// A dashed line.
+    pub fn dashed(label: impl Into<String>, points: Vec<(f64, f64)>, color: usize) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            style: Style::Dashed,
+            color,
+        }
+    }
+
+    /// Markers.
+    pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>, color: usize) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            style: Style::Points,
+            color,
+        }
+    }
+}
+
+/// A shaded vertical band `x0 <= x <= x1`.
+#[derive(Debug, Clone)]
+pub struct Band {
+    /// Left end.
+    pub x0: f64,
+    /// Right end.
+    pub x1: f64,
+    /// Palette index of its colour (drawn translucent).
+    pub color: usize,
+}
+
+/// One set of axes.
+#[derive(Debug, Clone, Default)]
+pub struct Panel {
+    /// Caption above the axes.
+    pub title: String,
+    /// Horizontal axis label, with units.
+    pub x_label: String,
+    /// Vertical axis label, with units.
+    pub y_label: String,
+    /// Fixed horizontal range; from the data when `None`.
+    pub x_range: Option<(f64, f64)>,
+    /// Fixed vertical range; from the data when `None`.
+    pub y_range: Option<(f64, f64)>,
+    /// Draw `log10(y)` with ticks labelled `1e k`.
+    pub y_log: bool,
+    /// The curves.
+    pub series: Vec<Series>,
+    /// Shaded bands (drawn under the curves).
+    pub bands: Vec<Band>,
+    /// Vertical marker lines `(x, label)`.
+    pub vlines: Vec<(f64, String)>,
+    /// A horizontal reference line (e.g. `y = 0`).
+    pub hline: Option<f64>,
+    /// Lines of text written in the upper left corner.
+    pub notes: Vec<String>,
+}
+
+/// A whole figure: a grid of panels.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// File stem (`fig3`).
+    pub name: String,
+    /// Title over the whole figure.
+    pub title: String,
+    /// Rows and columns of the panel grid.
+    pub grid: (usize, usize),
+    /// The panels, row by row.
+    pub panels: Vec<Panel>,
+    /// Pixel size of the PNG.
+    pub size: (u32, u32),
+}
+
+/// Colour-blind-safe palette (Okabe & Ito).
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+    RGBColor(240, 228, 66),
+];
+
+fn color(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+impl Figure {
+    /// Writes `NAME.svg`, `NAME.png` and `NAME.csv` into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<(), FigureError> {
+        std::fs::create_dir_all(dir).map_err(|e| FigureError::Io(dir.display().to_string(), e))?;
+        let svg = dir.join(format!("{}.svg", self.name));
+        let png = dir.join(format!("{}.png", self.name));
+        {
+            let root = SVGBackend::new(&svg, self.size).into_drawing_area();
+            self.draw(&root)?;
+            root.present().map_err(render_error)?;
+        }
+        {
+            let root = BitMapBackend::new(&png, self.size).into_drawing_area();
+            self.draw(&root)?;
+            root.present().map_err(render_error)?;
+        }
+        let csv = dir.join(format!("{}.csv", self.name));
+        std::fs::write(&csv, self.csv()).map_err(|e| FigureError::Io(csv.display().to_string(), e))
+    }
+
+    /// The numbers drawn, one row per point: `panel,series,x,y` (`y` as drawn, before any log).
+    pub fn csv(&self) -> String {
+        let mut out = String::from("panel,series,x,y\n");
+        for (p, panel) in self.panels.iter().enumerate() {
+            for s in &panel.series {
+                let label = s.label.replace(',', ";");
+                for &(x, y) in &s.points {
+                    let _ = writeln!(out, "{p},{label},{x:e},{y:e}");
+                }
+            }
+        }
+        out
+    }
+
+    /// Draws onto any backend.
+    pub fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), FigureError> {
+        root.fill(&WHITE).map_err(render_error)?;
+        let area = root
+            .titled(&self.title, ("sans-serif", 26).into_font())
+            .map_err(render_error)?;
+        let cells = area.split_evenly(self.grid);
+        for (panel, cell) in self.panels.iter().zip(cells.iter()) {
+            draw_panel(panel, cell)?;
+        }
+        Ok(())
+    }
+}
+
+fn render_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> FigureError {
+    FigureError::Render(e.to_string())
+}
+
+fn transform(panel: &Panel, y: f64) -> f64 {
+    if panel.y_log {
+        if y > 0.0 {
+            y.log10()
+        } else {
+            f64::NAN
+        }
+    } else {
+        y
+    }
+}
+
+fn data_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo.is_finite() {
+        let pad = if hi > lo {
+            0.04 * (hi - lo)
+        } else {
+            lo.abs().max(1.0) * 0.1
+        };
+        Some((lo - pad, hi + pad))
+    } else {
+        None
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    panel: &Panel,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), FigureError> {
+    let (x0, x1) = panel
+        .x_range
+        .or_else(|| {
+            data_range(
+                panel
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| p.0)),
+            )
+        })
+        .unwrap_or((0.0, 1.0));
+    let (y0, y1) = panel
+        .y_range
+        .map(|(a, b)| (transform(panel, a), transform(panel, b)))
+        .or_else(|| {
+            data_range(
+                panel
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| transform(panel, p.1))),
+            )
+        })
+        .unwrap_or((0.0, 1.0));
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 20).into_font())
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(78)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(render_error)?;
+    let y_log = panel.y_log;
+    let y_formatter = move |v: &f64| {
+        if y_log {
+            format!("1e{:.0}", v)
+        } else {
+            format_tick(*v)
+        }
+    };
+    let x_formatter = |v: &f64| format_tick(*v);
+    chart
+        .configure_mesh()
+        .x_desc(&panel.x_label)
+        .y_desc(&panel.y_label)
+        .label_style(("sans-serif", 15).into_font())
+        .axis_desc_style(("sans-serif", 17).into_font())
+        .x_label_formatter(&x_formatter)
+        .y_label_formatter(&y_formatter)
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(render_error)?;
+
+    for band in &panel.bands {
+        let c = color(band.color).mix(0.18);
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(band.x0.max(x0), y0), (band.x1.min(x1), y1)],
+                c.filled(),
+            )))
+            .map_err(render_error)?;
+    }
+    if let Some(h) = panel.hline {
+        let h = transform(panel, h);
+        chart
+            .draw_series(LineSeries::new(
+                [(x0, h), (x1, h)],
+                BLACK.mix(0.5).stroke_width(1),
+            ))
+            .map_err(render_error)?;
+    }
+    for (i, (x, label)) in panel.vlines.iter().enumerate() {
+        let c = RGBColor(90, 90, 90);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(*x, y0), (*x, y1)],
+                6,
+                4,
+                c.stroke_width(1),
+            ))
+            .map_err(render_error)?;
+        let ty = y1 - (0.06 + 0.06 * i as f64) * (y1 - y0);
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (*x, ty),
+                ("sans-serif", 14).into_font().color(&c),
+            )))
+            .map_err(render_error)?;
+    }
+    for s in &panel.series {
+        let c = color(s.color);
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .map(|&(x, y)| (x, transform(panel, y)))
+            .collect();
+        match s.style {
+            Style::Points => {
+                chart
+                    .draw_series(
+                        pts.iter()
+                            .filter(|p| p.1.is_finite())
+                            .map(|&p| Circle::new(p, 3, c.filled())),
+                    )
+                    .map_err(render_error)?
+                    .label(&s.label)
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+            }
+            Style::Line | Style::Dashed => {
+                let mut first = true;
+                for run in pts.split(|p| !p.1.is_finite()).filter(|r| !r.is_empty()) {
+                    let clipped: Vec<(f64, f64)> = run.to_vec();
+                    let anno = if s.style == Style::Line {
+                        chart
+                            .draw_series(LineSeries::new(clipped, c.stroke_width(2)))
+                            .map_err(render_error)?
+                    } else {
+                        chart
+                            .draw_series(DashedLineSeries::new(clipped, 8, 5, c.stroke_width(2)))
+                            .map_err(render_error)?
+                    };
+                    if first {
+                        anno.label(&s.label).legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                        });
+                        first = false;
+                    }
+                }
+            }
+        }
+    }
+    if panel.series.iter().any(|s| !s.label.is_empty()) {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .label_font(("sans-serif", 14).into_font())
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(render_error)?;
+    }
+    for (i, note) in panel.notes.iter().enumerate() {
+        let pos = (
+            x0 + 0.02 * (x1 - x0),
+            y1 - (0.05 + 0.065 * i as f64) * (y1 - y0),
+        );
+        chart
+            .draw_series(std::iter::once(Text::new(
+                note.clone(),
+                pos,
+                ("sans-serif", 14).into_font(),
+            )))
+            .map_err(render_error)?;
+    }
+    Ok(())
+}
+
+fn format_tick(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if !(1e-3..1e5).contains(&a) {
+        format!("{v:.1e}")
+    } else {
+        let s = format!("{v:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" {
+            "0".into()
+        } else {
+            s.to_string()
+        }
+    }
+}
