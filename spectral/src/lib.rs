@@ -6,6 +6,7 @@
 //!   `M(s)`, `M'(s)`, and the exact expansion of `det M(s)`.
 #![warn(missing_docs)]
 
+pub mod collocation;
 pub mod error;
 pub mod linear_system;
 pub mod quasi_polynomial;
