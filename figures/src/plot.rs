@@ -103,7 +103,7 @@ pub struct Panel {
     pub x_range: Option<(f64, f64)>,
     /// Fixed vertical range; from the data when `None`.
     pub y_range: Option<(f64, f64)>,
-    /// Draw `log10(y)` with ticks labelled `1e k`.
+    /// Draw `log10(y)`, ticks labelled with the values of `y`.
     pub y_log: bool,
     /// The curves.
     pub series: Vec<Series>,
@@ -270,7 +270,7 @@ fn draw_panel<DB: DrawingBackend>(
     let y_log = panel.y_log;
     let y_formatter = move |v: &f64| {
         if y_log {
-            format!("1e{:.0}", v)
+            format_tick(10f64.powf(*v))
         } else {
             format_tick(*v)
         }
