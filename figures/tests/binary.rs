@@ -1,0 +1,79 @@
+//! The `figures` binary: outputs, selection, and CSVs that hold the numbers drawn.
+
+use std::process::Command;
+
+fn figures(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_figures"))
+        .args(args)
+        .output()
+        .expect("figures runs")
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("figures-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn only_writes_exactly_the_three_files() {
+    let dir = temp_dir("only");
+    let out = figures(&["--only", "tuning", "--out", dir.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["tuning.csv", "tuning.png", "tuning.svg"]);
+    let png = std::fs::read(dir.join("tuning.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let svg = std::fs::read_to_string(dir.join("tuning.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("normalised frequency"));
+}
+
+#[test]
+fn unknown_figure_is_an_error() {
+    let out = figures(&[
+        "--only",
+        "fig99",
+        "--out",
+        temp_dir("unknown").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("fig99") && err.contains("tuning"), "{err}");
+}
+
+#[test]
+fn tuning_csv_holds_the_classical_gain_from_eq_4() {
+    let fig = (figures::registry()
+        .into_iter()
+        .find(|e| e.name == "tuning")
+        .unwrap()
+        .build)()
+    .unwrap();
+    let csv = fig.csv();
+    let (ka, ba, ja) = (320.0f64, 0.01f64, 0.009f64);
+    let wn = (ka / ja).sqrt();
+    let mut checked = 0;
+    for line in csv.lines().skip(1) {
+        let cols: Vec<&str> = line.split(',').collect();
+        if cols[0] == "0" && cols[1].starts_with("classical g") {
+            let wbar: f64 = cols[2].parse().unwrap();
+            let g: f64 = cols[3].parse().unwrap();
+            let w = wbar * wn;
+            let expected = ((ba * w).powi(2) + (ka - ja * w * w).powi(2)).sqrt() / w;
+            assert!(
+                (g - expected).abs() <= 1e-12 * expected,
+                "wbar {wbar}: {g} vs {expected}"
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 541);
+}
