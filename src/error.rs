@@ -39,7 +39,7 @@ pub enum ModelError {
         branch: u32,
         /// The frequency [rad/s].
         omega: f64,
-        /// The (negative) delay it would give [s].
+        /// The (negative) delay it would give (s).
         tau: f64,
     },
     /// Both or neither of `freq_hz` and `wbar` were given.

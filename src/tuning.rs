@@ -74,7 +74,7 @@ pub struct Tuning {
     pub g_p: f64,
     /// Delayed velocity gain `g_v` (`g` of the classical DR) [N m s/rad].
     pub g_v: f64,
-    /// Delay `tau` [s] (0 for passive).
+    /// Delay `tau` (s) (0 for passive).
     pub tau: f64,
     /// Delay branch `l` (1 for passive).
     pub branch: u32,
