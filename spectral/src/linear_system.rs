@@ -68,7 +68,10 @@ impl LinearDelaySystem {
             }
             if term.matrix.nrows() != n || term.matrix.ncols() != n {
                 return Err(SpectralError::DimensionMismatch {
-                    what: format!("size of A_{} (rows and columns must equal those of A0)", k + 1),
+                    what: format!(
+                        "size of A_{} (rows and columns must equal those of A0)",
+                        k + 1
+                    ),
                     expected: n,
                     found: if term.matrix.nrows() != n {
                         term.matrix.nrows()
@@ -183,8 +186,9 @@ impl LinearDelaySystem {
             }
             terms
         };
-        let entries: Vec<Vec<Vec<(Vec<u8>, f64)>>> =
-            (0..n).map(|i| (0..n).map(|j| entry(i, j)).collect()).collect();
+        let entries: Vec<Vec<Vec<(Vec<u8>, f64)>>> = (0..n)
+            .map(|i| (0..n).map(|j| entry(i, j)).collect())
+            .collect();
 
         // layer[mask] = signed sum over partial permutations using the columns in `mask` for
         // the first popcount(mask) rows; each coefficient carries (value, sum of magnitudes).

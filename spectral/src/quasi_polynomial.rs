@@ -332,7 +332,11 @@ mod tests {
     fn derivative_matches_central_difference() {
         let q = QuasiPolynomial::new(
             vec![0.0, 1.3, 3.5],
-            vec![vec![20.1, 0.0, 0.2, 1.5], vec![0.0, -2.1, 0.0, 1.0], vec![0.0, 3.2]],
+            vec![
+                vec![20.1, 0.0, 0.2, 1.5],
+                vec![0.0, -2.1, 0.0, 1.0],
+                vec![0.0, 3.2],
+            ],
         )
         .unwrap();
         let s = Complex64::new(0.3, 2.0);

@@ -1,0 +1,304 @@
+//! The argument principle on a rectangle.
+//!
+//! For `h` analytic on and inside a closed contour `C` with no zero on `C`, the number of zeros
+//! inside, with multiplicity, is `N = (1 / 2 pi) Delta_C arg h` (Henrici, *Applied and
+//! Computational Complex Analysis* vol. 1, Wiley 1974, sec. 4.10). The change of argument is
+//! accumulated along the four edges of the rectangle, counter-clockwise, from samples of `h`:
+//! the principal value of `arg(h(b) / h(a))` between neighbouring samples is the true change
+//! when that change is below `pi` in modulus, so every interval whose increment exceeds
+//! [`ArgumentOptions::max_phase_step`] (default `pi/4`) is bisected. The initial samples are at
+//! most `pi / (4 tau_max)` apart along vertical edges, where `e^{-s tau}` rotates, and at
+//! most an eighth of the edge apart otherwise.
+//!
+//! # A root on or near an edge
+//! Near a zero on the contour the phase jumps by up to `pi` over a vanishing length. When an
+//! interval shrinks below `1e-9` of the contour size without meeting the phase criterion, or a
+//! sample has `|h| < 1e-13 sum_j |p_j| |e^{-s tau_j}|`, that edge is moved outward by
+//! `1e-5` of the region size (then 10 and 100 times more), and the count restarts; the moved
+//! region is returned with a note. Moving outward keeps the closed-region meaning: a root
+//! exactly on the edge (for instance a real root on `im_min = 0`) is counted.
+
+use std::f64::consts::PI;
+use std::fmt;
+
+use num_complex::Complex64;
+
+use super::Region;
+use crate::quasi_polynomial::QuasiPolynomial;
+
+/// Options of [`count_roots`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArgumentOptions {
+    /// Largest phase change accepted between neighbouring samples (radians).
+    pub max_phase_step: f64,
+    /// Budget of evaluations of `h` for one count (all attempts).
+    pub max_samples: usize,
+    /// How many times an edge may be moved off a root.
+    pub max_edge_moves: usize,
+    /// First edge move, relative to the region size.
+    pub edge_move: f64,
+}
+
+impl Default for ArgumentOptions {
+    fn default() -> Self {
+        Self {
+            max_phase_step: PI / 4.0,
+            max_samples: 2_000_000,
+            max_edge_moves: 6,
+            edge_move: 1e-5,
+        }
+    }
+}
+
+/// The result of [`count_roots`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RootCount {
+    /// Number of roots with multiplicity.
+    pub count: usize,
+    /// The rectangle actually counted (edges may have moved off roots).
+    pub region: Region,
+    /// Evaluations of `h`.
+    pub evaluations: u64,
+    /// Notes on edges moved.
+    pub notes: Vec<String>,
+}
+
+/// Why [`count_roots`] failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CountError {
+    /// A root stays on an edge after every move allowed.
+    EdgeOnRoot(String),
+    /// More samples than the budget.
+    SampleBudget(usize),
+    /// The winding is not close to a non-negative integer.
+    NotInteger(f64),
+}
+
+impl fmt::Display for CountError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CountError::EdgeOnRoot(edge) => {
+                write!(
+                    f,
+                    "a root stays on the {edge} edge after every move allowed"
+                )
+            }
+            CountError::SampleBudget(n) => write!(f, "more than {n} samples needed"),
+            CountError::NotInteger(w) => write!(f, "winding number {w} is not an integer"),
+        }
+    }
+}
+
+const EDGE_NAMES: [&str; 4] = ["bottom", "right", "top", "left"];
+
+enum EdgeOutcome {
+    Phase(f64),
+    NearRoot,
+    Budget,
+}
+
+/// The number of roots of `q` in the closed rectangle `region`, by the argument principle (see
+/// the module docs).
+///
+/// # Errors
+/// [`CountError`] when a root cannot be moved off an edge, the sample budget is exceeded or the
+/// winding is not an integer.
+pub fn count_roots(
+    q: &QuasiPolynomial,
+    region: &Region,
+    options: &ArgumentOptions,
+) -> Result<RootCount, CountError> {
+    let mut r = *region;
+    let mut notes = Vec::new();
+    let mut evaluations = 0u64;
+    let mut moves = 0usize;
+    let size = region.size();
+    let tau_max = q.max_delay();
+    'attempt: loop {
+        let corners = [
+            Complex64::new(r.re_min, r.im_min),
+            Complex64::new(r.re_max, r.im_min),
+            Complex64::new(r.re_max, r.im_max),
+            Complex64::new(r.re_min, r.im_max),
+        ];
+        let mut total = 0.0;
+        for e in 0..4 {
+            let a = corners[e];
+            let b = corners[(e + 1) % 4];
+            let vertical = e % 2 == 1;
+            let len = (b - a).norm();
+            let mut step = len / 8.0;
+            if vertical && tau_max > 0.0 {
+                step = step.min(PI / (4.0 * tau_max));
+            }
+            let budget_left = options.max_samples.saturating_sub(evaluations as usize);
+            match edge_phase(
+                q,
+                a,
+                b,
+                step,
+                size * 1e-9,
+                options,
+                budget_left,
+                &mut evaluations,
+            ) {
+                EdgeOutcome::Phase(p) => total += p,
+                EdgeOutcome::Budget => return Err(CountError::SampleBudget(options.max_samples)),
+                EdgeOutcome::NearRoot => {
+                    if moves >= options.max_edge_moves {
+                        return Err(CountError::EdgeOnRoot(EDGE_NAMES[e].into()));
+                    }
+                    let d = options.edge_move * size * 10f64.powi((moves / 2) as i32);
+                    // Alternate outward and (after the first two tries) inward moves.
+                    let sign = if moves % 2 == 0 || moves < 2 {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    let d = sign * d;
+                    match e {
+                        0 => r.im_min -= d,
+                        1 => r.re_max += d,
+                        2 => r.im_max += d,
+                        _ => r.re_min -= d,
+                    }
+                    moves += 1;
+                    notes.push(format!(
+                        "edge moved: a root lies on or near the {} edge; moved it {} by {:.3e}",
+                        EDGE_NAMES[e],
+                        if sign > 0.0 { "outward" } else { "inward" },
+                        d.abs()
+                    ));
+                    continue 'attempt;
+                }
+            }
+        }
+        let winding = total / (2.0 * PI);
+        let n = winding.round();
+        if (winding - n).abs() > 0.05 || n < 0.0 {
+            return Err(CountError::NotInteger(winding));
+        }
+        return Ok(RootCount {
+            count: n as usize,
+            region: r,
+            evaluations,
+            notes,
+        });
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn edge_phase(
+    q: &QuasiPolynomial,
+    a: Complex64,
+    b: Complex64,
+    step: f64,
+    min_len: f64,
+    options: &ArgumentOptions,
+    budget: usize,
+    evaluations: &mut u64,
+) -> EdgeOutcome {
+    let len = (b - a).norm();
+    let n0 = ((len / step).ceil() as usize).max(1);
+    let start_evals = *evaluations;
+    let is_small = |s: Complex64, h: Complex64| h.norm() <= 1e-13 * q.eval_scale(s);
+    let eval = |s: Complex64, ev: &mut u64| {
+        *ev += 1;
+        q.eval(s)
+    };
+    let mut total = 0.0;
+    let point = |t: f64| a + (b - a) * t;
+    let mut t_prev = 0.0;
+    let mut h_prev = eval(a, evaluations);
+    if is_small(a, h_prev) {
+        return EdgeOutcome::NearRoot;
+    }
+    // Explicit stack of pending right ends (t, h(t)), processed left to right.
+    let mut stack: Vec<(f64, Complex64)> = Vec::new();
+    for k in (1..=n0).rev() {
+        let t = k as f64 / n0 as f64;
+        let s = point(t);
+        let h = eval(s, evaluations);
+        if is_small(s, h) {
+            return EdgeOutcome::NearRoot;
+        }
+        stack.push((t, h));
+    }
+    while let Some(&(t, h)) = stack.last() {
+        if (*evaluations - start_evals) as usize > budget {
+            return EdgeOutcome::Budget;
+        }
+        let dphi = (h / h_prev).arg();
+        if dphi.abs() <= options.max_phase_step {
+            total += dphi;
+            t_prev = t;
+            h_prev = h;
+            stack.pop();
+            continue;
+        }
+        if (t - t_prev) * len < min_len {
+            return EdgeOutcome::NearRoot;
+        }
+        let tm = 0.5 * (t + t_prev);
+        let sm = point(tm);
+        let hm = eval(sm, evaluations);
+        if is_small(sm, hm) {
+            return EdgeOutcome::NearRoot;
+        }
+        stack.push((tm, hm));
+    }
+    EdgeOutcome::Phase(total)
+}
+
+/// The number of roots of `q` inside the circle `|s - centre| = radius`, from `samples` equally
+/// spaced points (refined as in [`count_roots`] when the phase steps are large). `None` when the
+/// circle passes through a root.
+pub(crate) fn count_in_disc(
+    q: &QuasiPolynomial,
+    centre: Complex64,
+    radius: f64,
+    samples: usize,
+    evaluations: &mut u64,
+) -> Option<usize> {
+    let point = |t: f64| centre + Complex64::from_polar(radius, 2.0 * PI * t);
+    let mut total = 0.0;
+    let mut t_prev = 0.0;
+    let mut h_prev = q.eval(point(0.0));
+    *evaluations += 1;
+    let mut stack: Vec<(f64, Complex64)> = (1..=samples)
+        .rev()
+        .map(|k| {
+            let t = k as f64 / samples as f64;
+            (t, q.eval(point(t)))
+        })
+        .collect();
+    *evaluations += samples as u64;
+    let mut extra = 0;
+    while let Some(&(t, h)) = stack.last() {
+        if h == Complex64::new(0.0, 0.0) || h_prev == Complex64::new(0.0, 0.0) {
+            return None;
+        }
+        let dphi = (h / h_prev).arg();
+        if dphi.abs() <= PI / 4.0 {
+            total += dphi;
+            t_prev = t;
+            h_prev = h;
+            stack.pop();
+            continue;
+        }
+        extra += 1;
+        if extra > 20 * samples || t - t_prev < 1e-9 {
+            return None;
+        }
+        let tm = 0.5 * (t + t_prev);
+        *evaluations += 1;
+        stack.push((tm, q.eval(point(tm))));
+    }
+    let w = total / (2.0 * PI);
+    let n = w.round();
+    if (w - n).abs() > 0.05 || n < 0.0 {
+        None
+    } else {
+        Some(n as usize)
+    }
+}

@@ -1,0 +1,606 @@
+//! Root finders for quasi-polynomials and linear delay systems.
+//!
+//! Every finder implements the object-safe [`RootFinder`] trait: given a [`Problem`] (a
+//! quasi-polynomial `h(s) = sum_j p_j(s) e^{-s tau_j}` and, when available, a linear delay system
+//! whose characteristic quasi-polynomial it is) and a closed rectangle [`Region`], it returns a
+//! [`RootsResult`]: the roots it found, the number of roots in the region by the argument
+//! principle, and whether the two agree (`certified`).
+//!
+//! | name | type | method |
+//! |---|---|---|
+//! | `"qpmr"` | [`qpmr::Qpmr`] | grid mapping of the `Re h = 0` contours, `Im h` sign changes along them, Newton polish (Vyhlidal & Zitek 2009, 2014) |
+//! | `"spectral"` | [`spectral::SpectralFinder`] | Chebyshev collocation of the infinitesimal generator, Newton polish (Breda, Maset & Vermiglio 2005) |
+//! | `"newton"` | [`newton::NewtonFinder`] | Newton's method from user guesses or from another finder's roots |
+//! | `"auto"` | [`AutoFinder`] | spectral for retarded problems, QPmR otherwise or when spectral cannot certify |
+//!
+//! The argument principle ([`argument::count_roots`]) and certified rightmost roots
+//! ([`rightmost::rightmost`]) are shared by all of them.
+//!
+//! # Conventions
+//! - A region is closed. A root on (or within about `1e-9` of the size of the region from) an
+//!   edge makes the argument principle ill-conditioned; the counting moves that edge slightly
+//!   outward (noted in [`RootsResult::notes`]), and the roots returned are those in the moved
+//!   region [`RootsResult::counted_region`]. This matters for `im_min = 0`, where real roots lie
+//!   on the edge: they are counted and returned.
+//! - Roots of a quasi-polynomial with real coefficients come in conjugate pairs; a root is
+//!   listed only when it lies in the region. Roots whose imaginary part is below rounding level
+//!   are reported as real.
+//! - Residuals are relative: `|h(s)| / sum_j |p_j(s)| |e^{-s tau_j}|`
+//!   ([`QuasiPolynomial::eval_scale`]).
+
+use std::fmt;
+use std::time::Instant;
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+
+use crate::error::SpectralError;
+use crate::linear_system::{DelayedTerm, LinearDelaySystem};
+use crate::quasi_polynomial::{DelayType, QuasiPolynomial};
+
+pub mod argument;
+pub(crate) mod eval;
+pub mod newton;
+pub mod qpmr;
+pub mod rightmost;
+pub mod spectral;
+
+pub use argument::{count_roots, ArgumentOptions, RootCount};
+pub use newton::{NewtonFinder, NewtonOptions};
+pub use qpmr::{Qpmr, QpmrOptions};
+pub use rightmost::{rightmost, rightmost_with_guesses, Rightmost, RightmostOptions};
+pub use spectral::{SpectralFinder, SpectralOptions};
+
+/// A closed rectangle `[re_min, re_max] x [im_min, im_max]` of the complex plane.
+///
+/// Build it with [`Region::new`], which rejects inverted, empty and non-finite rectangles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Region {
+    /// Smallest real part.
+    pub re_min: f64,
+    /// Largest real part.
+    pub re_max: f64,
+    /// Smallest imaginary part.
+    pub im_min: f64,
+    /// Largest imaginary part.
+    pub im_max: f64,
+}
+
+impl Region {
+    /// Validates and builds the rectangle.
+    ///
+    /// # Errors
+    /// [`SpectralError::InvalidRegion`] when a bound is not finite or `re_min >= re_max` or
+    /// `im_min >= im_max`.
+    pub fn new(re_min: f64, re_max: f64, im_min: f64, im_max: f64) -> Result<Self, SpectralError> {
+        let r = Self {
+            re_min,
+            re_max,
+            im_min,
+            im_max,
+        };
+        r.validate()?;
+        Ok(r)
+    }
+
+    /// Checks the invariants of [`Region::new`] (the fields are public, so a finder checks again).
+    ///
+    /// # Errors
+    /// As [`Region::new`].
+    pub fn validate(&self) -> Result<(), SpectralError> {
+        let fail = |reason: &str| {
+            Err(SpectralError::InvalidRegion {
+                re_min: self.re_min,
+                re_max: self.re_max,
+                im_min: self.im_min,
+                im_max: self.im_max,
+                reason: reason.to_string(),
+            })
+        };
+        if ![self.re_min, self.re_max, self.im_min, self.im_max]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return fail("every bound must be finite");
+        }
+        if self.re_min >= self.re_max {
+            return fail("re_min must be smaller than re_max");
+        }
+        if self.im_min >= self.im_max {
+            return fail("im_min must be smaller than im_max");
+        }
+        Ok(())
+    }
+
+    /// Width `re_max - re_min`.
+    pub fn width(&self) -> f64 {
+        self.re_max - self.re_min
+    }
+
+    /// Height `im_max - im_min`.
+    pub fn height(&self) -> f64 {
+        self.im_max - self.im_min
+    }
+
+    /// True when `s` lies in the closed rectangle.
+    pub fn contains(&self, s: Complex64) -> bool {
+        self.contains_with_tolerance(s, 0.0)
+    }
+
+    /// True when `s` lies in the rectangle enlarged by `tol` on every side.
+    pub fn contains_with_tolerance(&self, s: Complex64, tol: f64) -> bool {
+        s.re >= self.re_min - tol
+            && s.re <= self.re_max + tol
+            && s.im >= self.im_min - tol
+            && s.im <= self.im_max + tol
+    }
+
+    /// The rectangle enlarged by `dx` on the left and right and `dy` at the bottom and top.
+    pub fn expanded(&self, dx: f64, dy: f64) -> Region {
+        Region {
+            re_min: self.re_min - dx,
+            re_max: self.re_max + dx,
+            im_min: self.im_min - dy,
+            im_max: self.im_max + dy,
+        }
+    }
+
+    /// `max(width, height)`.
+    pub fn size(&self) -> f64 {
+        self.width().max(self.height())
+    }
+}
+
+impl fmt::Display for Region {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "[{}, {}] x [{}, {}]",
+            self.re_min, self.re_max, self.im_min, self.im_max
+        )
+    }
+}
+
+/// One root.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Root {
+    /// The root.
+    pub value: Complex64,
+    /// `|h(s)| / sum_j |p_j(s)| |e^{-s tau_j}|` at the root.
+    pub residual: f64,
+    /// Its multiplicity (1 for a simple root).
+    pub multiplicity: usize,
+}
+
+/// What a finder spent.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Stats {
+    /// Evaluations of `h` (or of `h` with derivatives) on grids, contours and in Newton steps.
+    pub evaluations: u64,
+    /// Size of the largest eigenvalue problem solved (0 when none).
+    pub eigenproblem_size: usize,
+    /// Newton iterations, summed over every start.
+    pub newton_iterations: u64,
+    /// Grid points evaluated by QPmR (also included in `evaluations`).
+    pub grid_points: u64,
+    /// Wall-clock time of the whole call, in seconds.
+    pub wall_time_s: f64,
+}
+
+impl Stats {
+    /// Adds the counters of `other` (not the wall time).
+    pub fn absorb(&mut self, other: &Stats) {
+        self.evaluations += other.evaluations;
+        self.eigenproblem_size = self.eigenproblem_size.max(other.eigenproblem_size);
+        self.newton_iterations += other.newton_iterations;
+        self.grid_points += other.grid_points;
+    }
+}
+
+/// Why a finder stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum StopReason {
+    /// The argument-principle count equals the sum of the multiplicities found.
+    Certified,
+    /// The count and the roots disagree after every refinement allowed.
+    RefinementLimit,
+    /// Refining further would exceed the memory or sample budget.
+    BudgetExhausted,
+    /// The argument principle could not give a count (a root on an edge that moving it did not
+    /// avoid, or too many samples).
+    CountFailed,
+}
+
+impl fmt::Display for StopReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            StopReason::Certified => "certified",
+            StopReason::RefinementLimit => "refinement limit reached without agreement",
+            StopReason::BudgetExhausted => "budget exhausted",
+            StopReason::CountFailed => "argument principle failed",
+        })
+    }
+}
+
+/// The result of a root finder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RootsResult {
+    /// The finder's name.
+    pub method: String,
+    /// The region asked for.
+    pub region: Region,
+    /// The region actually counted (the asked one, or with an edge moved off a root; see
+    /// [`RootsResult::notes`]); `roots` are those in it.
+    pub counted_region: Region,
+    /// The roots found, sorted by decreasing real part, then increasing imaginary part.
+    pub roots: Vec<Root>,
+    /// The number of roots in `counted_region` with multiplicity, by the argument principle;
+    /// `None` when it could not be computed.
+    pub count: Option<usize>,
+    /// True only when `count` equals the sum of the multiplicities of `roots`.
+    pub certified: bool,
+    /// Work done.
+    pub stats: Stats,
+    /// Why the finder stopped.
+    pub stop_reason: StopReason,
+    /// Human-readable notes (edges moved, grids refined, eigenvalues dropped, ...).
+    pub notes: Vec<String>,
+    /// For a neutral problem, the chain bound `c_D`: the supremum of the real parts of the
+    /// roots of the associated difference equation (see [`chain_bound`]).
+    pub chain_bound: Option<f64>,
+}
+
+impl RootsResult {
+    /// Sum of the multiplicities of the roots.
+    pub fn multiplicity_sum(&self) -> usize {
+        self.roots.iter().map(|r| r.multiplicity).sum()
+    }
+}
+
+/// A root-finding problem: the characteristic quasi-polynomial and, when available, a linear
+/// delay system with that characteristic function.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    quasi_polynomial: QuasiPolynomial,
+    system: Option<LinearDelaySystem>,
+}
+
+impl Problem {
+    /// A problem given by its linear delay system; the quasi-polynomial is the exact expansion
+    /// of `det M(s)`.
+    pub fn from_system(system: LinearDelaySystem) -> Self {
+        Self {
+            quasi_polynomial: system.characteristic_quasi_polynomial(),
+            system: Some(system),
+        }
+    }
+
+    /// A problem given by a quasi-polynomial. A retarded one of degree at least 1 also gets its
+    /// companion-form linear delay system (see [`companion_system`]), so that the spectral
+    /// method applies; a neutral one gets none.
+    pub fn from_quasi_polynomial(quasi_polynomial: QuasiPolynomial) -> Self {
+        let system = companion_system(&quasi_polynomial);
+        Self {
+            quasi_polynomial,
+            system,
+        }
+    }
+
+    /// The characteristic quasi-polynomial.
+    pub fn quasi_polynomial(&self) -> &QuasiPolynomial {
+        &self.quasi_polynomial
+    }
+
+    /// The linear delay system, when there is one.
+    pub fn system(&self) -> Option<&LinearDelaySystem> {
+        self.system.as_ref()
+    }
+
+    /// Retarded, neutral or advanced.
+    pub fn delay_type(&self) -> DelayType {
+        self.quasi_polynomial.delay_type()
+    }
+}
+
+/// The companion-form system of a retarded quasi-polynomial of degree `n >= 1`.
+///
+/// Divide `h` by `e^{-s tau_0}` (same roots) and by the leading coefficient `a` of `p_0`:
+/// `s^n + sum_{i<n} (c_{0,i} + sum_{j>=1} c_{j,i} e^{-s (tau_j - tau_0)}) s^i / a`. That is
+/// `det(s I - A0 - sum_j A_j e^{-s (tau_j - tau_0)})` for the companion matrices with
+/// superdiagonal ones in `A0` and last rows `-c_{0,i} / a` (in `A0`) and `-c_{j,i} / a` (in `A_j`).
+/// `None` for neutral, advanced or degree-0 quasi-polynomials.
+pub fn companion_system(q: &QuasiPolynomial) -> Option<LinearDelaySystem> {
+    if q.delay_type() != DelayType::Retarded || q.degree() == 0 {
+        return None;
+    }
+    let n = q.degree();
+    let tau0 = q.delays()[0];
+    let lead = q.coefficients()[0][n];
+    let mut a0 = DMatrix::<f64>::zeros(n, n);
+    for i in 0..n - 1 {
+        a0[(i, i + 1)] = 1.0;
+    }
+    for (i, &c) in q.coefficients()[0].iter().take(n).enumerate() {
+        a0[(n - 1, i)] = -c / lead;
+    }
+    let delayed = q
+        .delays()
+        .iter()
+        .zip(q.coefficients())
+        .skip(1)
+        .map(|(&tau, row)| {
+            let mut a = DMatrix::<f64>::zeros(n, n);
+            for (i, &c) in row.iter().enumerate() {
+                a[(n - 1, i)] = -c / lead;
+            }
+            DelayedTerm {
+                tau: tau - tau0,
+                matrix: a,
+            }
+        })
+        .collect();
+    LinearDelaySystem::new(a0, delayed).ok()
+}
+
+/// The chain bound `c_D` of a neutral quasi-polynomial: the supremum of the real parts of the
+/// roots of its associated difference equation `sum_j a_j e^{-s tau_j}` (`a_j` the coefficients
+/// of `s^n`). Neutral root chains approach the vertical lines at those real parts, so `c_D`
+/// bounds the real parts of all but finitely many roots from above (Hale & Verduyn Lunel 1993,
+/// ch. 9; Michiels & Niculescu 2007, ch. 1).
+///
+/// With one delayed term, `a_0 e^{-s tau_0} + a_1 e^{-s tau_1} = 0` gives exactly
+/// `c_D = ln|a_1 / a_0| / (tau_1 - tau_0)`. With several, it is estimated numerically: QPmR
+/// applied to the difference equation over the strip `[c_lo - 1, c_hi + 1] x [0, 40 pi / d]`
+/// (`d` the smallest delay gap; the strip bounds `c_lo <= Re s <= c_hi` come from the
+/// dominance of the first and last terms), and the result marked as an estimate by
+/// `exact = false`. `None` unless neutral.
+pub fn chain_bound(q: &QuasiPolynomial) -> Option<(f64, bool)> {
+    let ade = q.associated_difference_equation()?;
+    let delays = ade.delays();
+    let a: Vec<f64> = ade.coefficients().iter().map(|r| r[0]).collect();
+    if delays.len() == 2 {
+        return Some(((a[1] / a[0]).abs().ln() / (delays[1] - delays[0]), true));
+    }
+    if delays.len() < 2 {
+        return None;
+    }
+    // Strip bounds: a root needs |a_0| <= sum_{j>0} |a_j| e^{-c (tau_j - tau_0)} (upper bound on
+    // c) and |a_last| e^{-c tau'_last} <= sum_{j<last} |a_j| e^{-c tau'_j} (lower bound).
+    let rel: Vec<f64> = delays.iter().map(|t| t - delays[0]).collect();
+    let upper = bisect_monotone(
+        |c| {
+            a[1..]
+                .iter()
+                .zip(&rel[1..])
+                .map(|(aj, tj)| aj.abs() * (-c * tj).exp())
+                .sum::<f64>()
+                - a[0].abs()
+        },
+        -1e3,
+        1e3,
+    );
+    let last = a.len() - 1;
+    let lower = bisect_monotone(
+        |c| {
+            let t_last = rel[last];
+            a[..last]
+                .iter()
+                .zip(&rel[..last])
+                .map(|(aj, tj)| aj.abs() * (c * (t_last - tj)).exp())
+                .sum::<f64>()
+                - a[last].abs()
+        },
+        -1e3,
+        1e3,
+    );
+    let gap = rel
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    let region = Region::new(
+        lower.min(upper) - 1.0,
+        upper.max(lower) + 1.0,
+        0.0,
+        40.0 * std::f64::consts::PI / gap,
+    )
+    .ok()?;
+    let finder = Qpmr::default();
+    let result = finder
+        .find(&Problem::from_quasi_polynomial(ade), &region)
+        .ok()?;
+    let sup = result
+        .roots
+        .iter()
+        .map(|r| r.value.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if sup.is_finite() {
+        Some((sup, false))
+    } else {
+        Some((upper, false))
+    }
+}
+
+/// The point in `[lo, hi]` where the monotone function `f` changes sign, by bisection.
+fn bisect_monotone(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    let flo = f(lo);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if (f(mid) > 0.0) == (flo > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// A root finder: one method of locating the roots of a [`Problem`] in a [`Region`].
+///
+/// The trait is object safe; [`finder_by_name`] returns any built-in finder as a
+/// `Box<dyn RootFinder>`. See `docs/adding-a-solver.md` for adding one.
+pub trait RootFinder: Send + Sync {
+    /// The finder's name, as accepted by [`finder_by_name`].
+    fn name(&self) -> &str;
+
+    /// The roots of `problem` in the closed rectangle `region`.
+    ///
+    /// # Errors
+    /// An invalid region, a problem the method does not apply to, or a budget that cannot be
+    /// met. A result that merely fails to certify is not an error: it comes back with
+    /// `certified == false` and its [`StopReason`].
+    fn find(&self, problem: &Problem, region: &Region) -> Result<RootsResult, SpectralError>;
+}
+
+/// The names accepted by [`finder_by_name`].
+pub const FINDER_NAMES: [&str; 4] = ["qpmr", "spectral", "newton", "auto"];
+
+/// A built-in finder with default options, by name: `"qpmr"`, `"spectral"`, `"newton"` or
+/// `"auto"` (case-insensitive).
+///
+/// # Errors
+/// [`SpectralError::UnknownMethod`] for any other name.
+pub fn finder_by_name(name: &str) -> Result<Box<dyn RootFinder>, SpectralError> {
+    match name.to_ascii_lowercase().as_str() {
+        "qpmr" => Ok(Box::new(Qpmr::default())),
+        "spectral" => Ok(Box::new(SpectralFinder::default())),
+        "newton" => Ok(Box::new(NewtonFinder::default())),
+        "auto" => Ok(Box::new(AutoFinder)),
+        _ => Err(SpectralError::UnknownMethod(name.to_string())),
+    }
+}
+
+/// Spectral collocation with Newton polish for retarded problems with a system; QPmR for the
+/// rest, and as a fallback when the spectral result is not certified.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AutoFinder;
+
+impl RootFinder for AutoFinder {
+    fn name(&self) -> &str {
+        "auto"
+    }
+
+    fn find(&self, problem: &Problem, region: &Region) -> Result<RootsResult, SpectralError> {
+        region.validate()?;
+        let start = Instant::now();
+        if problem.delay_type() == DelayType::Retarded && problem.system().is_some() {
+            let spectral = SpectralFinder::default().find(problem, region)?;
+            if spectral.certified {
+                let mut r = spectral;
+                r.method = "auto".into();
+                r.notes.insert(0, "auto: used spectral".into());
+                r.stats.wall_time_s = start.elapsed().as_secs_f64();
+                return Ok(r);
+            }
+            let mut r = Qpmr::default().find(problem, region)?;
+            r.method = "auto".into();
+            r.notes
+                .insert(0, "auto: spectral not certified, used qpmr".into());
+            r.stats.absorb(&spectral.stats);
+            r.stats.wall_time_s = start.elapsed().as_secs_f64();
+            return Ok(r);
+        }
+        let mut r = Qpmr::default().find(problem, region)?;
+        r.method = "auto".into();
+        r.notes.insert(0, "auto: used qpmr".into());
+        r.stats.wall_time_s = start.elapsed().as_secs_f64();
+        Ok(r)
+    }
+}
+
+/// Checks that the problem can be handled by a finder over a region at all.
+pub(crate) fn check_problem(problem: &Problem, method: &str) -> Result<(), SpectralError> {
+    if problem.delay_type() == DelayType::Advanced {
+        return Err(SpectralError::NotApplicable {
+            method: method.into(),
+            reason: "the quasi-polynomial is of advanced type (a delayed term has a higher power \
+                     of s than the principal term): every right half-plane holds infinitely \
+                     many roots"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
+/// Sorts roots by decreasing real part, then increasing imaginary part.
+pub(crate) fn sort_roots(roots: &mut [Root]) {
+    roots.sort_by(|a, b| {
+        b.value
+            .re
+            .total_cmp(&a.value.re)
+            .then(a.value.im.total_cmp(&b.value.im))
+    });
+}
+
+/// Merges roots closer than `1e-7 (1 + |s|)`: keeps the smaller residual and the larger
+/// multiplicity.
+pub(crate) fn dedup_roots(mut roots: Vec<Root>) -> Vec<Root> {
+    sort_roots(&mut roots);
+    let mut out: Vec<Root> = Vec::with_capacity(roots.len());
+    for r in roots {
+        let tol = 1e-7 * (1.0 + r.value.norm());
+        if let Some(existing) = out.iter_mut().find(|e| (e.value - r.value).norm() <= tol) {
+            if r.residual < existing.residual {
+                existing.value = r.value;
+                existing.residual = r.residual;
+            }
+            existing.multiplicity = existing.multiplicity.max(r.multiplicity);
+        } else {
+            out.push(r);
+        }
+    }
+    sort_roots(&mut out);
+    out
+}
+
+/// Builds the common tail of a result: filters to the counted region, counts, certifies.
+pub(crate) struct Assembled {
+    pub roots: Vec<Root>,
+    pub count: Option<usize>,
+    pub counted_region: Region,
+    pub certified: bool,
+    pub notes: Vec<String>,
+    pub evaluations: u64,
+}
+
+/// Counts roots in `region` and compares with `roots` (which are filtered to the counted region).
+pub(crate) fn assemble(
+    q: &QuasiPolynomial,
+    region: &Region,
+    roots: Vec<Root>,
+    options: &ArgumentOptions,
+) -> Assembled {
+    let roots = dedup_roots(roots);
+    match count_roots(q, region, options) {
+        Ok(c) => {
+            let tol = 1e-12 * (1.0 + c.region.size());
+            let kept: Vec<Root> = roots
+                .into_iter()
+                .filter(|r| c.region.contains_with_tolerance(r.value, tol))
+                .collect();
+            let sum: usize = kept.iter().map(|r| r.multiplicity).sum();
+            Assembled {
+                certified: sum == c.count,
+                roots: kept,
+                count: Some(c.count),
+                counted_region: c.region,
+                notes: c.notes,
+                evaluations: c.evaluations,
+            }
+        }
+        Err(e) => {
+            let kept: Vec<Root> = roots
+                .into_iter()
+                .filter(|r| region.contains(r.value))
+                .collect();
+            Assembled {
+                roots: kept,
+                count: None,
+                counted_region: *region,
+                certified: false,
+                notes: vec![format!("argument principle failed: {e}")],
+                evaluations: 0,
+            }
+        }
+    }
+}

@@ -1,0 +1,336 @@
+//! Newton's method for roots of quasi-polynomials, with multiplicity.
+//!
+//! Near a simple root Newton's iteration `s <- s - h(s) / h'(s)` converges quadratically. Near a
+//! root of multiplicity `m` it converges only linearly, with ratio `(m - 1) / m` between
+//! successive steps (Ostrowski, *Solution of Equations and Systems of Equations*, 1966, ch. 8);
+//! the ratio is observed, `m` estimated from it, and the iteration switched to Newton's method
+//! on `h^{(m-1)}`, for which the root is simple (equivalent to the modified step
+//! `s <- s - m h / h'` to first order, but it converges quadratically and reaches full accuracy
+//! instead of the `eps^{1/m}` that iterating on `h` allows). The multiplicity is then confirmed by
+//! the argument principle on a small circle around the root, `|s - s*| = 1e-4 (1 + |s*|)`.
+//! A start is accepted only if the iteration converges (relative step below
+//! [`NewtonOptions::step_tolerance`]) to a point whose relative residual
+//! `|h| / sum_j |p_j| |e^{-s tau_j}|` is below [`NewtonOptions::residual_tolerance`].
+//!
+//! For a linear system one could instead iterate on `det M(s)` with `h'/h = tr(M^{-1} M')`
+//! (Jacobi's formula); here `h` is the exact expansion of `det M` (see
+//! [`crate::LinearDelaySystem::characteristic_quasi_polynomial`]), which is cheaper for the small
+//! systems of interest and has the same roots.
+
+use std::time::Instant;
+
+use num_complex::Complex64;
+
+use super::argument::count_in_disc;
+use super::eval::derivatives;
+use super::{
+    assemble, check_problem, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult,
+    Stats, StopReason,
+};
+use crate::error::SpectralError;
+use crate::quasi_polynomial::QuasiPolynomial;
+
+/// Options of Newton's method.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOptions {
+    /// Iteration limit per start.
+    pub max_iterations: usize,
+    /// Convergence when `|step| <= step_tolerance (1 + |s|)`.
+    pub step_tolerance: f64,
+    /// Accept a converged point only when its relative residual is at most this.
+    pub residual_tolerance: f64,
+    /// Largest multiplicity looked for.
+    pub max_multiplicity: usize,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        Self {
+            max_iterations: 60,
+            step_tolerance: 1e-15,
+            residual_tolerance: 1e-8,
+            max_multiplicity: 8,
+        }
+    }
+}
+
+/// The outcome of one Newton start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOutcome {
+    /// The root, when the iteration converged to one.
+    pub root: Option<Root>,
+    /// Iterations done.
+    pub iterations: u64,
+    /// Evaluations of `h` and its derivatives.
+    pub evaluations: u64,
+}
+
+/// Newton's method from `guess` on `q` (see the module docs).
+pub fn newton(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) -> NewtonOutcome {
+    let mut evaluations = 0u64;
+    let mut iterations = 0u64;
+    let mut s = guess;
+    let mut m = 1usize;
+    let mut d = [Complex64::new(0.0, 0.0); 17];
+    let max_m = options.max_multiplicity.clamp(1, 15);
+    let mut ratios: Vec<f64> = Vec::new();
+    let mut prev_step: Option<f64> = None;
+    let mut converged = false;
+    let mut verified = false;
+    let mut tries = 0;
+    while !verified && tries < 4 {
+        tries += 1;
+        for _ in 0..options.max_iterations {
+            iterations += 1;
+            evaluations += 1;
+            derivatives(q, s, m, &mut d);
+            let (g, dg) = (d[m - 1], d[m]);
+            if g == Complex64::new(0.0, 0.0) {
+                converged = true;
+                break;
+            }
+            if dg == Complex64::new(0.0, 0.0) || !dg.is_finite() || !g.is_finite() {
+                break;
+            }
+            let step = g / dg;
+            s -= step;
+            if !s.is_finite() {
+                break;
+            }
+            let size = step.norm();
+            if size <= options.step_tolerance * (1.0 + s.norm()) {
+                converged = true;
+                break;
+            }
+            // Linear convergence with a steady ratio (m - 1) / m reveals a multiple root.
+            if let Some(p) = prev_step {
+                if p > 0.0 && size < 1e-2 * (1.0 + s.norm()) {
+                    ratios.push(size / p);
+                    let n = ratios.len();
+                    if m == 1 && n >= 3 {
+                        let r = &ratios[n - 3..];
+                        let mean = (r[0] + r[1] + r[2]) / 3.0;
+                        let steady = r.iter().all(|&x| (x - mean).abs() < 0.05);
+                        if steady && mean > 0.4 && mean < 0.95 {
+                            let est = (1.0 / (1.0 - mean)).round() as usize;
+                            if est >= 2 {
+                                m = est.min(max_m);
+                                ratios.clear();
+                                prev_step = None;
+                                continue;
+                            }
+                        }
+                    }
+                }
+            }
+            prev_step = Some(size);
+        }
+        if !converged {
+            break;
+        }
+        // Confirm the multiplicity, if the root looks multiple or m > 1.
+        evaluations += 1;
+        derivatives(q, s, 1, &mut d);
+        let scale = q.eval_scale(s);
+        let looks_multiple = d[1].norm() * (1.0 + s.norm()) < 1e-6 * scale;
+        if m == 1 && !looks_multiple {
+            break;
+        }
+        let radius = 1e-4 * (1.0 + s.norm());
+        match count_in_disc(q, s, radius, 64, &mut evaluations) {
+            Some(c) if c == m => verified = true,
+            Some(c) if c >= 1 && c <= max_m => {
+                m = c;
+                converged = false;
+                ratios.clear();
+                prev_step = None;
+            }
+            _ => {
+                verified = true; // keep m: the circle test is inconclusive
+            }
+        }
+    }
+    if !converged {
+        return NewtonOutcome {
+            root: None,
+            iterations,
+            evaluations,
+        };
+    }
+    // Snap roots real to rounding level onto the real axis.
+    if s.im.abs() <= 1e-13 * (1.0 + s.norm()) {
+        let sr = Complex64::new(s.re, 0.0);
+        if q.eval(sr).norm() <= q.eval(s).norm() * (1.0 + 1e-6) {
+            s = sr;
+        }
+        evaluations += 2;
+    }
+    evaluations += 1;
+    let residual = q.eval(s).norm() / q.eval_scale(s);
+    let ok = residual <= options.residual_tolerance || m > 1 && residual <= 1e-4;
+    NewtonOutcome {
+        root: ok.then_some(Root {
+            value: s,
+            residual,
+            multiplicity: m,
+        }),
+        iterations,
+        evaluations,
+    }
+}
+
+/// Newton from each guess; returns the roots (not deduplicated) and the work done.
+pub(crate) fn polish_all(
+    q: &QuasiPolynomial,
+    guesses: &[Complex64],
+    options: &NewtonOptions,
+) -> (Vec<(Complex64, Root)>, Stats) {
+    let mut stats = Stats::default();
+    let mut out = Vec::with_capacity(guesses.len());
+    for &g in guesses {
+        let o = newton(q, g, options);
+        stats.evaluations += o.evaluations;
+        stats.newton_iterations += o.iterations;
+        if let Some(r) = o.root {
+            out.push((g, r));
+        }
+    }
+    (out, stats)
+}
+
+/// Newton's method as a finder: from the user's guesses and/or from the roots of another finder
+/// (the seed finder), each start polished, the converged ones in the region kept, counted by the
+/// argument principle.
+///
+/// With no guesses and no seed finder, the seeds are the eigenvalues of a small collocation
+/// (spectral finder with at most 20 nodes, no certification loop) when the problem has a
+/// system, otherwise a QPmR pass on a grid twice as coarse as the default.
+pub struct NewtonFinder {
+    /// Starting points.
+    pub guesses: Vec<Complex64>,
+    /// A finder whose roots are refined (and used as starting points).
+    pub seed_finder: Option<Box<dyn RootFinder>>,
+    /// Newton options.
+    pub options: NewtonOptions,
+    /// Argument-principle options.
+    pub argument: ArgumentOptions,
+}
+
+impl Default for NewtonFinder {
+    fn default() -> Self {
+        Self {
+            guesses: Vec::new(),
+            seed_finder: None,
+            options: NewtonOptions::default(),
+            argument: ArgumentOptions::default(),
+        }
+    }
+}
+
+impl std::fmt::Debug for NewtonFinder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NewtonFinder")
+            .field("guesses", &self.guesses)
+            .field(
+                "seed_finder",
+                &self.seed_finder.as_ref().map(|s| s.name().to_string()),
+            )
+            .field("options", &self.options)
+            .finish()
+    }
+}
+
+impl NewtonFinder {
+    /// A Newton finder from the given starting points only.
+    pub fn from_guesses(guesses: Vec<Complex64>) -> Self {
+        Self {
+            guesses,
+            ..Self::default()
+        }
+    }
+
+    /// A wrapper refining the roots of `inner`.
+    pub fn refining(inner: Box<dyn RootFinder>) -> Self {
+        Self {
+            seed_finder: Some(inner),
+            ..Self::default()
+        }
+    }
+}
+
+impl RootFinder for NewtonFinder {
+    fn name(&self) -> &str {
+        "newton"
+    }
+
+    fn find(&self, problem: &Problem, region: &Region) -> Result<RootsResult, SpectralError> {
+        region.validate()?;
+        check_problem(problem, "newton")?;
+        let start = Instant::now();
+        let q = problem.quasi_polynomial();
+        let mut stats = Stats::default();
+        let mut notes = Vec::new();
+        let mut seeds: Vec<Complex64> = self.guesses.clone();
+        if let Some(inner) = &self.seed_finder {
+            let r = inner.find(problem, region)?;
+            stats.absorb(&r.stats);
+            notes.push(format!(
+                "seeds: {} roots from {}",
+                r.roots.len(),
+                inner.name()
+            ));
+            seeds.extend(r.roots.iter().map(|r| r.value));
+        } else if self.guesses.is_empty() {
+            let r = if problem.system().is_some() {
+                let mut sf = super::SpectralFinder::default();
+                sf.options.certify_retries = 0;
+                if let Some(sys) = problem.system() {
+                    sf.options.nodes =
+                        Some(crate::collocation::default_nodes(sys, Some(region)).min(20));
+                }
+                sf.find(problem, region)?
+            } else {
+                let mut qf = super::Qpmr::default();
+                qf.options.grid_step = Some(2.0 * super::qpmr::default_grid_step(q, region));
+                qf.options.max_refinements = 0;
+                qf.find(problem, region)?
+            };
+            stats.absorb(&r.stats);
+            notes.push(format!(
+                "seeds: {} roots from a coarse {}",
+                r.roots.len(),
+                r.method
+            ));
+            seeds.extend(r.roots.iter().map(|r| r.value));
+        }
+        let (polished, s) = polish_all(q, &seeds, &self.options);
+        stats.absorb(&s);
+        let dropped = seeds.len() - polished.len();
+        if dropped > 0 {
+            notes.push(format!("{dropped} starts did not converge"));
+        }
+        let roots: Vec<Root> = polished.into_iter().map(|(_, r)| r).collect();
+        let a = assemble(q, region, roots, &self.argument);
+        stats.evaluations += a.evaluations;
+        notes.extend(a.notes);
+        stats.wall_time_s = start.elapsed().as_secs_f64();
+        Ok(RootsResult {
+            method: "newton".into(),
+            region: *region,
+            counted_region: a.counted_region,
+            stop_reason: if a.certified {
+                StopReason::Certified
+            } else if a.count.is_none() {
+                StopReason::CountFailed
+            } else {
+                StopReason::RefinementLimit
+            },
+            roots: a.roots,
+            count: a.count,
+            certified: a.certified,
+            stats,
+            notes,
+            chain_bound: super::chain_bound(q).map(|c| c.0),
+        })
+    }
+}
