@@ -6,7 +6,10 @@
 //! accumulated along the four edges of the rectangle, counter-clockwise, from samples of `h`:
 //! the principal value of `arg(h(b) / h(a))` between neighbouring samples is the true change
 //! when that change is below `pi` in modulus, so every interval whose increment exceeds
-//! [`ArgumentOptions::max_phase_step`] (default `pi/4`) is bisected. The initial samples are at
+//! [`ArgumentOptions::max_phase_step`] (default `pi/4`) is bisected; so is every interval over
+//! which `|h'/h| |ds| > 1` at either end (`h` changes by more than its own size), which a zero
+//! within about one interval length of the edge causes — this is what keeps two close zeros
+//! between two samples from being missed when the phase at the ends happens to agree. The initial samples are at
 //! most `pi / (4 tau_max)` apart along vertical edges, where `e^{-s tau}` rotates, and at
 //! most an eighth of the edge apart otherwise.
 //!
@@ -201,51 +204,57 @@ fn edge_phase(
     let len = (b - a).norm();
     let n0 = ((len / step).ceil() as usize).max(1);
     let start_evals = *evaluations;
-    let is_small = |s: Complex64, h: Complex64| h.norm() <= 1e-13 * q.eval_scale(s);
-    let eval = |s: Complex64, ev: &mut u64| {
+    let dir = b - a;
+    // (h, the logarithmic derivative h'/h times the edge vector) at parameter t.
+    let sample = |t: f64, ev: &mut u64| -> Option<(Complex64, Complex64)> {
         *ev += 1;
-        q.eval(s)
+        let s = a + dir * t;
+        let (h, dh) = q.eval_with_derivative(s);
+        if h.norm() <= 1e-13 * q.eval_scale(s) || !h.is_finite() {
+            None
+        } else {
+            Some((h, dh / h * dir))
+        }
     };
     let mut total = 0.0;
-    let point = |t: f64| a + (b - a) * t;
     let mut t_prev = 0.0;
-    let mut h_prev = eval(a, evaluations);
-    if is_small(a, h_prev) {
+    let Some(mut prev) = sample(0.0, evaluations) else {
         return EdgeOutcome::NearRoot;
-    }
-    // Explicit stack of pending right ends (t, h(t)), processed left to right.
-    let mut stack: Vec<(f64, Complex64)> = Vec::new();
+    };
+    // Explicit stack of pending right ends (t, h, L), processed left to right.
+    let mut stack: Vec<(f64, (Complex64, Complex64))> = Vec::new();
     for k in (1..=n0).rev() {
         let t = k as f64 / n0 as f64;
-        let s = point(t);
-        let h = eval(s, evaluations);
-        if is_small(s, h) {
+        let Some(v) = sample(t, evaluations) else {
             return EdgeOutcome::NearRoot;
-        }
-        stack.push((t, h));
+        };
+        stack.push((t, v));
     }
-    while let Some(&(t, h)) = stack.last() {
+    while let Some(&(t, v)) = stack.last() {
         if (*evaluations - start_evals) as usize > budget {
             return EdgeOutcome::Budget;
         }
-        let dphi = (h / h_prev).arg();
-        if dphi.abs() <= options.max_phase_step {
+        let dt = t - t_prev;
+        let dphi = (v.0 / prev.0).arg();
+        // Accept when the phase step is small and h varies little relative to itself over the
+        // interval at both ends (|h'/h| |ds| <= 1): a zero within about one interval length of
+        // the edge makes |h'/h| large and forces refinement, so no winding is skipped.
+        let smooth = prev.1.norm() * dt <= 1.0 && v.1.norm() * dt <= 1.0;
+        if dphi.abs() <= options.max_phase_step && smooth {
             total += dphi;
             t_prev = t;
-            h_prev = h;
+            prev = v;
             stack.pop();
             continue;
         }
-        if (t - t_prev) * len < min_len {
+        if dt * len < min_len {
             return EdgeOutcome::NearRoot;
         }
         let tm = 0.5 * (t + t_prev);
-        let sm = point(tm);
-        let hm = eval(sm, evaluations);
-        if is_small(sm, hm) {
+        let Some(vm) = sample(tm, evaluations) else {
             return EdgeOutcome::NearRoot;
-        }
-        stack.push((tm, hm));
+        };
+        stack.push((tm, vm));
     }
     EdgeOutcome::Phase(total)
 }

@@ -330,7 +330,11 @@ impl RootFinder for NewtonFinder {
             certified: a.certified,
             stats,
             notes,
-            chain_bound: super::chain_bound(q).map(|c| c.0),
+            chain_bound: if q.degree() > 0 {
+                super::chain_bound(q).map(|c| c.0)
+            } else {
+                None
+            },
         })
     }
 }

@@ -369,7 +369,11 @@ impl RootFinder for Qpmr {
                     stats,
                     stop_reason,
                     notes,
-                    chain_bound: chain_bound(q).map(|c| c.0),
+                    chain_bound: if q.degree() > 0 {
+                        chain_bound(q).map(|c| c.0)
+                    } else {
+                        None
+                    },
                 });
             }
             notes.push(format!(
@@ -407,6 +411,10 @@ fn finish(
         stats,
         stop_reason: StopReason::BudgetExhausted,
         notes,
-        chain_bound: chain_bound(q).map(|c| c.0),
+        chain_bound: if q.degree() > 0 {
+            chain_bound(q).map(|c| c.0)
+        } else {
+            None
+        },
     }
 }

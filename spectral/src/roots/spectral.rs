@@ -75,13 +75,15 @@ impl RootFinder for SpectralFinder {
         region.validate()?;
         let system = match (problem.delay_type(), problem.system()) {
             (DelayType::Retarded, Some(s)) => s,
-            (t, _) => return Err(SpectralError::NotApplicable {
-                method: "spectral".into(),
-                reason: format!(
+            (t, _) => {
+                return Err(SpectralError::NotApplicable {
+                    method: "spectral".into(),
+                    reason: format!(
                     "the problem is {t}; the collocation of the infinitesimal generator needs a \
                          retarded linear delay system (use qpmr)"
                 ),
-            }),
+                })
+            }
         };
         let start = Instant::now();
         let q = problem.quasi_polynomial();
