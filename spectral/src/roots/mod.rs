@@ -343,6 +343,63 @@ pub fn companion_system(q: &QuasiPolynomial) -> Option<LinearDelaySystem> {
     LinearDelaySystem::new(a0, delayed).ok()
 }
 
+/// The system `D^{-1} A_k D` for every `A_k` (and `A0`), with the diagonal `D` (powers of 2)
+/// of the Parlett-Reinsch balancing of `|A0| + sum_k |A_k|`.
+///
+/// The similarity leaves `det M(s)`, hence every root, unchanged, and bounds the norms used by
+/// the collocation; badly scaled physical systems (entries from 1 to 1e5 in the paper's coupled
+/// system) give collocation matrices whose eigenvalues are then computed faster and more
+/// accurately (Parlett & Reinsch, *Numer. Math.* 13 (1969) 293-304).
+pub fn balanced_system(system: &LinearDelaySystem) -> LinearDelaySystem {
+    let n = system.dim();
+    let mut b = system.a0().map(f64::abs);
+    for t in system.delayed() {
+        b += t.matrix.map(f64::abs);
+    }
+    let mut d = vec![1.0f64; n];
+    for _ in 0..50 {
+        let mut changed = false;
+        for i in 0..n {
+            let c: f64 = (0..n).filter(|&j| j != i).map(|j| b[(j, i)]).sum();
+            let r: f64 = (0..n).filter(|&j| j != i).map(|j| b[(i, j)]).sum();
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let mut f: f64 = 1.0;
+            let mut cc = c;
+            while cc < r / 2.0 {
+                cc *= 4.0;
+                f *= 2.0;
+            }
+            while cc > r * 2.0 {
+                cc /= 4.0;
+                f /= 2.0;
+            }
+            if f != 1.0 && c * f + r / f < 0.95 * (c + r) {
+                changed = true;
+                d[i] *= f;
+                for j in 0..n {
+                    b[(j, i)] *= f;
+                    b[(i, j)] /= f;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let scale = |a: &DMatrix<f64>| DMatrix::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+    let delayed = system
+        .delayed()
+        .iter()
+        .map(|t| DelayedTerm {
+            tau: t.tau,
+            matrix: scale(&t.matrix),
+        })
+        .collect();
+    LinearDelaySystem::new(scale(system.a0()), delayed).expect("a similarity keeps validity")
+}
+
 /// The chain bound `c_D` of a neutral quasi-polynomial: the supremum of the real parts of the
 /// roots of its associated difference equation `sum_j a_j e^{-s tau_j}` (`a_j` the coefficients
 /// of `s^n`). Neutral root chains approach the vertical lines at those real parts, so `c_D`

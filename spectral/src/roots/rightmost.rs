@@ -12,7 +12,7 @@
 //!
 //! # The algorithm
 //! 1. Candidates: Newton from the guesses (when given, e.g. the previous point of a sweep), else
-//!    from the eigenvalues of a small Chebyshev collocation (`N = 12` by default), polished to
+//!    from the eigenvalues of a small Chebyshev collocation (`N = 6` by default), polished to
 //!    full accuracy.
 //! 2. `c` is put below the rightmost candidate, at half the gap to the next real part (at most
 //!    `0.1 (1 + |a|)` below it), so the left edge stays away from known roots.
@@ -53,7 +53,7 @@ pub struct RightmostOptions {
 impl Default for RightmostOptions {
     fn default() -> Self {
         Self {
-            nodes: 12,
+            nodes: 6,
             max_nodes: 96,
             newton: NewtonOptions::default(),
             argument: ArgumentOptions::default(),
@@ -79,6 +79,9 @@ pub struct Rightmost {
     pub count: Option<usize>,
     /// The roots found in it, rightmost first.
     pub roots: Vec<Root>,
+    /// Every root located on the way (folded to `Im >= 0`), in or out of the rectangle: the
+    /// starting guesses to pass to [`rightmost_with_guesses`] at the next point of a sweep.
+    pub located: Vec<Root>,
     /// Work done.
     pub stats: Stats,
     /// Notes.
@@ -150,9 +153,10 @@ fn cauchy_bound(q: &QuasiPolynomial, c: f64) -> f64 {
     hi
 }
 
-/// As [`rightmost`], starting Newton from `guesses` first (for example the rightmost roots of
-/// the previous point of a parameter sweep); the collocation is used only if the guesses do not
-/// certify.
+/// As [`rightmost`], starting Newton from `guesses` first; the collocation is used only if the
+/// guesses do not certify. In a parameter sweep, pass the [`Rightmost::located`] roots of the
+/// previous point, so that the next rectangle's count is matched without an eigenvalue problem
+/// when the parameters moved little.
 ///
 /// # Errors
 /// As [`rightmost`].
@@ -277,6 +281,7 @@ pub fn rightmost_with_guesses(
                 certification_region: counted_region,
                 count,
                 roots: inside,
+                located: candidates,
                 stats,
                 notes,
             });
