@@ -186,7 +186,8 @@ impl LinearDelaySystem {
             }
             terms
         };
-        let entries: Vec<Vec<Vec<(Vec<u8>, f64)>>> = (0..n)
+        type Entry = Vec<(Vec<u8>, f64)>;
+        let entries: Vec<Vec<Entry>> = (0..n)
             .map(|i| (0..n).map(|j| entry(i, j)).collect())
             .collect();
 

@@ -204,7 +204,9 @@ pub(crate) fn polish_all(
 ///
 /// With no guesses and no seed finder, the seeds are the eigenvalues of a small collocation
 /// (spectral finder with at most 20 nodes, no certification loop) when the problem has a
-/// system, otherwise a QPmR pass on a grid twice as coarse as the default.
+/// system, otherwise a QPmR pass on a grid twice as coarse as the default; if those do not
+/// certify, the roots of [`super::AutoFinder`] are added as seeds.
+#[derive(Default)]
 pub struct NewtonFinder {
     /// Starting points.
     pub guesses: Vec<Complex64>,
@@ -214,17 +216,6 @@ pub struct NewtonFinder {
     pub options: NewtonOptions,
     /// Argument-principle options.
     pub argument: ArgumentOptions,
-}
-
-impl Default for NewtonFinder {
-    fn default() -> Self {
-        Self {
-            guesses: Vec::new(),
-            seed_finder: None,
-            options: NewtonOptions::default(),
-            argument: ArgumentOptions::default(),
-        }
-    }
 }
 
 impl std::fmt::Debug for NewtonFinder {
@@ -309,8 +300,22 @@ impl RootFinder for NewtonFinder {
         if dropped > 0 {
             notes.push(format!("{dropped} starts did not converge"));
         }
-        let roots: Vec<Root> = polished.into_iter().map(|(_, r)| r).collect();
-        let a = assemble(q, region, roots, &self.argument);
+        let mut roots: Vec<Root> = polished.into_iter().map(|(_, r)| r).collect();
+        let mut a = assemble(q, region, roots.clone(), &self.argument);
+        if !a.certified && self.guesses.is_empty() && self.seed_finder.is_none() {
+            // The coarse seeds missed roots: take the seeds of the full automatic finder.
+            let r = super::AutoFinder.find(problem, region)?;
+            stats.absorb(&r.stats);
+            notes.push(format!(
+                "coarse seeds not certified; added {} seeds from auto",
+                r.roots.len()
+            ));
+            let more: Vec<Complex64> = r.roots.iter().map(|r| r.value).collect();
+            let (p, s) = polish_all(q, &more, &self.options);
+            stats.absorb(&s);
+            roots.extend(p.into_iter().map(|(_, r)| r));
+            a = assemble(q, region, roots, &self.argument);
+        }
         stats.evaluations += a.evaluations;
         notes.extend(a.notes);
         stats.wall_time_s = start.elapsed().as_secs_f64();

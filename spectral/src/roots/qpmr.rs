@@ -208,11 +208,11 @@ fn tile_seeds(
                 ];
                 // Crossings on edges 0..4 (edge e joins corner e and e+1).
                 let mut crossing: [Option<Complex64>; 4] = [None; 4];
-                for e in 0..4 {
-                    let (a, b) = (e, (e + 1) % 4);
+                for (a, slot) in crossing.iter_mut().enumerate() {
+                    let b = (a + 1) % 4;
                     if pos[a] != pos[b] {
                         let t = v[a] / (v[a] - v[b]);
-                        crossing[e] = Some(corner[a] + (corner[b] - corner[a]) * t);
+                        *slot = Some(corner[a] + (corner[b] - corner[a]) * t);
                     }
                 }
                 let present: Vec<usize> = (0..4).filter(|&e| crossing[e].is_some()).collect();
