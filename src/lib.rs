@@ -7,6 +7,7 @@
 //! - [`coupled`]: the coupled DR + primary system (eqs. 12-17, corrected) as a linear delay
 //!   system for the `spectral` crate.
 //! - [`problem`]: TOML problem files.
+//! - [`stability`]: certified spectral abscissa by two independent methods.
 #![warn(missing_docs)]
 
 pub mod cli;
@@ -14,6 +15,7 @@ pub mod coupled;
 pub mod error;
 pub mod params;
 pub mod problem;
+pub mod stability;
 pub mod tuning;
 
 pub use error::{Error, ModelError, ProblemError};

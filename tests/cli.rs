@@ -139,3 +139,139 @@ fn show_neutral_quasi_polynomial() {
 fn unknown_subcommand_is_status_2() {
     assert_eq!(dde(&["frobnicate"]).status.code(), Some(2));
 }
+
+#[test]
+fn roots_of_s_plus_exp_are_lambert_w_values() {
+    for method in ["qpmr", "spectral", "newton", "auto"] {
+        let v = json(&[
+            "roots",
+            "docs/examples/retarded_scalar.toml",
+            "--region",
+            "-10,2,0,30",
+            "--method",
+            method,
+            "--json",
+        ]);
+        assert_eq!(v["count"], 5, "{method}");
+        assert_eq!(v["certified"], true, "{method}");
+        let roots = v["roots"].as_array().unwrap();
+        assert_eq!(roots.len(), 5, "{method}");
+        for k in 0..5i64 {
+            // Roots of s + e^{-s}: s = W_k(-1), upper half-plane for k >= 0.
+            let w = spectral::lambert_w::lambert_w(k, num_complex::Complex64::new(-1.0, 0.0));
+            let hit = roots.iter().any(|r| {
+                let (re, im) = (r["re"].as_f64().unwrap(), r["im"].as_f64().unwrap());
+                ((re - w.re).powi(2) + (im - w.im).powi(2)).sqrt() < 1e-12 * w.norm()
+            });
+            assert!(hit, "{method}: W_{k}(-1) = {w} missing");
+        }
+        assert!(v["stats"]["wall_time_s"].as_f64().unwrap() >= 0.0);
+    }
+}
+
+#[test]
+fn newton_from_a_guess() {
+    let v = json(&[
+        "roots",
+        "docs/examples/retarded_scalar.toml",
+        "--region",
+        "-1,0,0,2",
+        "--method",
+        "newton",
+        "--guess",
+        "-0.3,1.3",
+        "--json",
+    ]);
+    let r = &v["roots"][0];
+    assert!((r["re"].as_f64().unwrap() + 0.3181315052047641).abs() < 1e-14);
+    assert!((r["im"].as_f64().unwrap() - 1.3372357014306895).abs() < 1e-14);
+    assert_eq!(v["certified"], true);
+}
+
+#[test]
+fn abscissa_by_two_methods_agrees_and_is_certified() {
+    let s = json(&["abscissa", "docs/examples/resonator.toml", "--json"]);
+    let q = json(&[
+        "abscissa",
+        "docs/examples/resonator.toml",
+        "--method",
+        "qpmr",
+        "--json",
+    ]);
+    for v in [&s, &q] {
+        assert_eq!(v["certified"], true);
+        assert_eq!(v["stable"], true);
+    }
+    let (a, b) = (
+        s["abscissa"].as_f64().unwrap(),
+        q["abscissa"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-10 * a.abs(), "{a} vs {b}");
+    let scalar = json(&["abscissa", "docs/examples/retarded_scalar.toml", "--json"]);
+    assert!((scalar["abscissa"].as_f64().unwrap() + 0.3181315052047641).abs() < 1e-13);
+}
+
+#[test]
+fn roots_and_abscissa_reject_bad_input_with_status_2() {
+    for args in [
+        &[
+            "roots",
+            "docs/examples/retarded_scalar.toml",
+            "--region",
+            "2,-10,0,30",
+        ][..],
+        &[
+            "roots",
+            "docs/examples/retarded_scalar.toml",
+            "--region",
+            "0,0,0,30",
+        ],
+        &[
+            "roots",
+            "docs/examples/retarded_scalar.toml",
+            "--region",
+            "0,1,NaN,30",
+        ],
+        &[
+            "roots",
+            "docs/examples/retarded_scalar.toml",
+            "--region",
+            "0,1,2",
+        ],
+        &[
+            "roots",
+            "docs/examples/retarded_scalar.toml",
+            "--region",
+            "-1,1,0,1",
+            "--method",
+            "magic",
+        ],
+        &[
+            "roots",
+            "docs/examples/retarded_scalar.toml",
+            "--region",
+            "-1e9,1e9,0,1e9",
+            "--method",
+            "qpmr",
+        ],
+        &["abscissa", "docs/examples/neutral.toml"],
+        &[
+            "abscissa",
+            "docs/examples/resonator.toml",
+            "--method",
+            "magic",
+        ],
+    ] {
+        let out = dde(args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            !String::from_utf8_lossy(&out.stderr).contains("panicked"),
+            "{args:?}"
+        );
+    }
+}

@@ -3,6 +3,7 @@
 //! Every subcommand prints a readable table by default and one JSON object with `--json`.
 //! Errors go to stderr; bad input exits with status 2, a failed computation with 1.
 
+mod roots;
 mod show;
 mod tune;
 
@@ -64,6 +65,10 @@ enum Command {
     Tune(tune::TuneArgs),
     /// Validate a problem file and print what it describes.
     Show(show::ShowArgs),
+    /// Every characteristic root in a region, certified by the argument principle.
+    Roots(roots::RootsArgs),
+    /// The certified spectral abscissa (rightmost root) and stability.
+    Abscissa(roots::AbscissaArgs),
 }
 
 /// Runs the command line with the process arguments.
@@ -78,6 +83,8 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Tune(args) => tune::run(&args),
         Command::Show(args) => show::run(&args),
+        Command::Roots(args) => roots::run_roots(&args),
+        Command::Abscissa(args) => roots::run_abscissa(&args),
     };
     match result {
         Ok(output) => {
