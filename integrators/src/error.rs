@@ -76,7 +76,9 @@ pub enum IntegratorError {
         reason: String,
     },
     /// The state became infinite or NaN (blow-up of the solution, or an unstable step).
-    #[error("the state became non-finite at t = {t} (blow-up of the solution or an unstable step size)")]
+    #[error(
+        "the state became non-finite at t = {t} (blow-up of the solution or an unstable step size)"
+    )]
     NonFiniteState {
         /// The time reached.
         t: f64,

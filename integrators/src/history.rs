@@ -26,7 +26,10 @@ impl fmt::Debug for History {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Constant(x) => f.debug_tuple("Constant").field(x).finish(),
-            Self::Function { dim, .. } => f.debug_struct("Function").field("dim", dim).finish_non_exhaustive(),
+            Self::Function { dim, .. } => f
+                .debug_struct("Function")
+                .field("dim", dim)
+                .finish_non_exhaustive(),
             Self::Trajectory(t) => f.debug_tuple("Trajectory").field(t).finish(),
         }
     }
@@ -40,7 +43,10 @@ impl History {
 
     /// A history given by a function `f(t, out)` writing `phi(t)` into `out` (of length `dim`).
     pub fn function(dim: usize, f: impl Fn(f64, &mut [f64]) + Send + Sync + 'static) -> Self {
-        Self::Function { dim, f: Box::new(f) }
+        Self::Function {
+            dim,
+            f: Box::new(f),
+        }
     }
 
     /// A history given by a previous trajectory.
@@ -67,9 +73,17 @@ impl History {
     }
 
     /// Checks the dimension and, for a trajectory, the covered range.
-    pub(crate) fn validate(&self, dim: usize, t0: f64, tau_max: f64) -> Result<(), IntegratorError> {
+    pub(crate) fn validate(
+        &self,
+        dim: usize,
+        t0: f64,
+        tau_max: f64,
+    ) -> Result<(), IntegratorError> {
         if self.dim() != dim {
-            return Err(IntegratorError::HistoryDimension { expected: dim, found: self.dim() });
+            return Err(IntegratorError::HistoryDimension {
+                expected: dim,
+                found: self.dim(),
+            });
         }
         if let Self::Trajectory(tr) = self {
             let needed_start = t0 - tau_max;

@@ -154,12 +154,21 @@ pub fn integrator_by_name(name: &str) -> Result<Box<dyn DdeIntegrator>, Integrat
     match name {
         "rk4-hermite" => Ok(Box::new(Rk4Hermite)),
         "method-of-steps" => Ok(Box::new(MethodOfSteps)),
-        _ => Err(IntegratorError::UnknownIntegrator { name: name.to_string(), known: INTEGRATOR_NAMES.join(", ") }),
+        _ => Err(IntegratorError::UnknownIntegrator {
+            name: name.to_string(),
+            known: INTEGRATOR_NAMES.join(", "),
+        }),
     }
 }
 
 /// Checks what every method needs; returns the largest delay (0 without delays).
-pub(crate) fn validate_common(system: &dyn DdeSystem, history: &History, t0: f64, t_end: f64, options: &IntegratorOptions) -> Result<f64, IntegratorError> {
+pub(crate) fn validate_common(
+    system: &dyn DdeSystem,
+    history: &History,
+    t0: f64,
+    t_end: f64,
+    options: &IntegratorOptions,
+) -> Result<f64, IntegratorError> {
     let dim = system.dim();
     if dim == 0 {
         return Err(IntegratorError::ZeroDimension);
@@ -176,15 +185,23 @@ pub(crate) fn validate_common(system: &dyn DdeSystem, history: &History, t0: f64
     }
     history.validate(dim, t0, tau_max)?;
     match &options.output {
-        Output::Every(0) => return Err(IntegratorError::InvalidOutput { reason: "Output::Every(0): k must be at least 1".into() }),
+        Output::Every(0) => {
+            return Err(IntegratorError::InvalidOutput {
+                reason: "Output::Every(0): k must be at least 1".into(),
+            })
+        }
         Output::Every(_) => {}
         Output::Times(ts) => {
             for (i, &t) in ts.iter().enumerate() {
                 if !(t >= t0 && t <= t_end) {
-                    return Err(IntegratorError::InvalidOutput { reason: format!("output time {t} outside [{t0}, {t_end}]") });
+                    return Err(IntegratorError::InvalidOutput {
+                        reason: format!("output time {t} outside [{t0}, {t_end}]"),
+                    });
                 }
                 if i > 0 && t <= ts[i - 1] {
-                    return Err(IntegratorError::InvalidOutput { reason: format!("output times not strictly increasing at {t}") });
+                    return Err(IntegratorError::InvalidOutput {
+                        reason: format!("output times not strictly increasing at {t}"),
+                    });
                 }
             }
         }
@@ -195,7 +212,14 @@ pub(crate) fn validate_common(system: &dyn DdeSystem, history: &History, t0: f64
 /// Calls `system.rhs` with `delayed` cut into `K` slices of length `dim`, without allocating for
 /// `K <= 8`.
 #[inline]
-pub(crate) fn call_rhs(system: &dyn DdeSystem, t: f64, x: &[f64], delayed: &[f64], dim: usize, dx: &mut [f64]) {
+pub(crate) fn call_rhs(
+    system: &dyn DdeSystem,
+    t: f64,
+    x: &[f64],
+    delayed: &[f64],
+    dim: usize,
+    dx: &mut [f64],
+) {
     const STACK: usize = 8;
     let k = delayed.len() / dim;
     if k <= STACK {

@@ -30,7 +30,10 @@
 
 use std::collections::VecDeque;
 
-use crate::{call_rhs, validate_common, Counts, DdeIntegrator, DdeSystem, History, IntegratorError, IntegratorOptions, Output, Trajectory};
+use crate::{
+    call_rhs, validate_common, Counts, DdeIntegrator, DdeSystem, History, IntegratorError,
+    IntegratorOptions, Output, Trajectory,
+};
 
 /// The method of steps with Dormand-Prince 5(4); see the [module documentation](self).
 #[derive(Debug, Clone, Copy, Default)]
@@ -42,12 +45,41 @@ const A: [[f64; 6]; 7] = [
     [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
     [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
 ];
 /// Error coefficients `b - b_hat` for k1..k7.
-const E: [f64; 7] = [71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0];
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
 /// Dense output coefficients for k1..k7.
 const D: [f64; 7] = [
     -12715105075.0 / 11282082432.0,
@@ -140,7 +172,13 @@ impl Dense {
 fn dense_point(r: &[f64], dim: usize, h: f64, theta: f64, x: &mut [f64], dx: &mut [f64]) {
     let th1 = 1.0 - theta;
     for j in 0..dim {
-        let [r1, r2, r3, r4, r5] = [r[j], r[dim + j], r[2 * dim + j], r[3 * dim + j], r[4 * dim + j]];
+        let [r1, r2, r3, r4, r5] = [
+            r[j],
+            r[dim + j],
+            r[2 * dim + j],
+            r[3 * dim + j],
+            r[4 * dim + j],
+        ];
         let u = r4 + th1 * r5;
         let du = -r5;
         let v = r3 + theta * u;
@@ -163,7 +201,12 @@ impl Ctx<'_> {
     /// Delayed values at stage time `t` into `out`.
     #[inline]
     fn fill(&self, dense: &Dense, t: f64, out: &mut [f64]) {
-        for (&tau, o) in self.system.delays().iter().zip(out.chunks_exact_mut(self.dim)) {
+        for (&tau, o) in self
+            .system
+            .delays()
+            .iter()
+            .zip(out.chunks_exact_mut(self.dim))
+        {
             let s = t - tau;
             if s <= self.t0 || dense.steps.is_empty() {
                 self.history.eval(s, o);
@@ -175,7 +218,12 @@ impl Ctx<'_> {
 }
 
 fn rms_norm(x: &[f64], scale: &[f64]) -> f64 {
-    (x.iter().zip(scale).map(|(a, s)| (a / s) * (a / s)).sum::<f64>() / x.len() as f64).sqrt()
+    (x.iter()
+        .zip(scale)
+        .map(|(a, s)| (a / s) * (a / s))
+        .sum::<f64>()
+        / x.len() as f64)
+        .sqrt()
 }
 
 impl DdeIntegrator for MethodOfSteps {
@@ -191,16 +239,32 @@ impl DdeIntegrator for MethodOfSteps {
         true
     }
 
-    fn integrate(&self, system: &dyn DdeSystem, history: &History, t0: f64, t_end: f64, options: &IntegratorOptions) -> Result<Trajectory, IntegratorError> {
+    fn integrate(
+        &self,
+        system: &dyn DdeSystem,
+        history: &History,
+        t0: f64,
+        t_end: f64,
+        options: &IntegratorOptions,
+    ) -> Result<Trajectory, IntegratorError> {
         let tau_max = validate_common(system, history, t0, t_end, options)?;
         let (rtol, atol) = (options.rtol, options.atol);
         if !(rtol > 0.0 && rtol.is_finite()) {
-            return Err(IntegratorError::InvalidTolerance { what: "rtol", value: rtol });
+            return Err(IntegratorError::InvalidTolerance {
+                what: "rtol",
+                value: rtol,
+            });
         }
         if !(atol > 0.0 && atol.is_finite()) {
-            return Err(IntegratorError::InvalidTolerance { what: "atol", value: atol });
+            return Err(IntegratorError::InvalidTolerance {
+                what: "atol",
+                value: atol,
+            });
         }
-        for (what, v) in [("first_step", options.first_step), ("max_step", options.max_step)] {
+        for (what, v) in [
+            ("first_step", options.first_step),
+            ("max_step", options.max_step),
+        ] {
             if let Some(value) = v {
                 if !(value > 0.0 && value.is_finite()) {
                     return Err(IntegratorError::InvalidStep { what, value });
@@ -209,11 +273,28 @@ impl DdeIntegrator for MethodOfSteps {
         }
         let dim = system.dim();
         let nd = system.delays().len();
-        let tau_min = system.delays().iter().copied().fold(f64::INFINITY, f64::min);
-        let h_max = options.max_step.unwrap_or(f64::INFINITY).min(tau_min).min((t_end - t0).max(f64::MIN_POSITIVE));
+        let tau_min = system
+            .delays()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let h_max = options
+            .max_step
+            .unwrap_or(f64::INFINITY)
+            .min(tau_min)
+            .min((t_end - t0).max(f64::MIN_POSITIVE));
         let bps = breakpoints(t0, t_end, system.delays(), options.breakpoint_order);
-        let ctx = Ctx { system, history, t0, dim };
-        let mut dense = Dense { dim, steps: VecDeque::new(), coef: VecDeque::new() };
+        let ctx = Ctx {
+            system,
+            history,
+            t0,
+            dim,
+        };
+        let mut dense = Dense {
+            dim,
+            steps: VecDeque::new(),
+            coef: VecDeque::new(),
+        };
         let mut counts = Counts::default();
         let mut traj = Trajectory::empty(dim, self.name());
 
@@ -256,7 +337,11 @@ impl DdeIntegrator for MethodOfSteps {
                 }
                 let d0 = rms_norm(&x, &scale);
                 let d1 = rms_norm(&k[0], &scale);
-                let mut h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+                let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+                    1e-6
+                } else {
+                    0.01 * d0 / d1
+                };
                 h0 = h0.min(h_max);
                 for i in 0..dim {
                     tmp[i] = x[i] + h0 * k[0][i];
@@ -269,7 +354,11 @@ impl DdeIntegrator for MethodOfSteps {
                 }
                 let d2 = rms_norm(&err, &scale);
                 let dm = d1.max(d2);
-                let h1 = if dm <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / dm).powf(0.2) };
+                let h1 = if dm <= 1e-15 {
+                    (h0 * 1e-3).max(1e-6)
+                } else {
+                    (0.01 / dm).powf(0.2)
+                };
                 (100.0 * h0).min(h1)
             }
         }
@@ -287,7 +376,10 @@ impl DdeIntegrator for MethodOfSteps {
         loop {
             total_steps += 1;
             if total_steps > options.max_steps {
-                return Err(IntegratorError::TooManySteps { max_steps: options.max_steps, t });
+                return Err(IntegratorError::TooManySteps {
+                    max_steps: options.max_steps,
+                    t,
+                });
             }
             while bps[bp] <= t {
                 bp += 1;

@@ -37,7 +37,10 @@
 //! four evaluations. Without the option such a delay is an error.
 
 use crate::trajectory::{hermite_combine, hermite_weight_derivatives, hermite_weights};
-use crate::{call_rhs, validate_common, Counts, DdeIntegrator, DdeSystem, History, IntegratorError, IntegratorOptions, Output, Trajectory};
+use crate::{
+    call_rhs, validate_common, Counts, DdeIntegrator, DdeSystem, History, IntegratorError,
+    IntegratorOptions, Output, Trajectory,
+};
 
 /// RK4 with a cubic Hermite history; see the [module documentation](self).
 #[derive(Debug, Clone, Copy, Default)]
@@ -115,7 +118,15 @@ impl Grid<'_> {
                 if tap.exact {
                     o.copy_from_slice(ring.x(i));
                 } else {
-                    hermite_combine(&tap.w, 1.0, ring.x(i), ring.f(i), ring.x(i + 1), ring.f(i + 1), o);
+                    hermite_combine(
+                        &tap.w,
+                        1.0,
+                        ring.x(i),
+                        ring.f(i),
+                        ring.x(i + 1),
+                        ring.f(i + 1),
+                        o,
+                    );
                 }
             }
         }
@@ -134,7 +145,15 @@ fn hermite_point(ring: &Ring, a: usize, h: f64, theta: f64, x: &mut [f64], dx: &
     hermite_combine(&w, h, ring.x(a), ring.f(a), ring.x(a + 1), ring.f(a + 1), x);
     let d = hermite_weight_derivatives(theta);
     let d = [d[0] / h, d[1], d[2] / h, d[3]];
-    hermite_combine(&d, 1.0, ring.x(a), ring.f(a), ring.x(a + 1), ring.f(a + 1), dx);
+    hermite_combine(
+        &d,
+        1.0,
+        ring.x(a),
+        ring.f(a),
+        ring.x(a + 1),
+        ring.f(a + 1),
+        dx,
+    );
 }
 
 impl DdeIntegrator for Rk4Hermite {
@@ -150,11 +169,21 @@ impl DdeIntegrator for Rk4Hermite {
         false
     }
 
-    fn integrate(&self, system: &dyn DdeSystem, history: &History, t0: f64, t_end: f64, options: &IntegratorOptions) -> Result<Trajectory, IntegratorError> {
+    fn integrate(
+        &self,
+        system: &dyn DdeSystem,
+        history: &History,
+        t0: f64,
+        t_end: f64,
+        options: &IntegratorOptions,
+    ) -> Result<Trajectory, IntegratorError> {
         let tau_max = validate_common(system, history, t0, t_end, options)?;
         let h = options.dt;
         if !(h > 0.0 && h.is_finite()) {
-            return Err(IntegratorError::InvalidStep { what: "dt", value: h });
+            return Err(IntegratorError::InvalidStep {
+                what: "dt",
+                value: h,
+            });
         }
         let dim = system.dim();
         let delays = system.delays();
@@ -162,7 +191,11 @@ impl DdeIntegrator for Rk4Hermite {
 
         // Stage taps for c = 0, 1/2, 1 (stages 2 and 3 share c = 1/2).
         let mut needs_iteration = false;
-        let mut taps: [Vec<Tap>; 3] = [Vec::with_capacity(nd), Vec::with_capacity(nd), Vec::with_capacity(nd)];
+        let mut taps: [Vec<Tap>; 3] = [
+            Vec::with_capacity(nd),
+            Vec::with_capacity(nd),
+            Vec::with_capacity(nd),
+        ];
         for (index, &tau) in delays.iter().enumerate() {
             let mut m = tau / h;
             let mr = m.round();
@@ -180,20 +213,38 @@ impl DdeIntegrator for Rk4Hermite {
                 let fl = q.floor();
                 let theta = q - fl;
                 let w = hermite_weights(theta);
-                taps[ci].push(Tap { q, j_off: fl as i64, exact: theta == 0.0, w: [w[0], h * w[1], w[2], h * w[3]] });
+                taps[ci].push(Tap {
+                    q,
+                    j_off: fl as i64,
+                    exact: theta == 0.0,
+                    w: [w[0], h * w[1], w[2], h * w[3]],
+                });
             }
         }
 
         let span = (t_end - t0) / h;
         let n_steps = (span - 1e-9).ceil().max(0.0);
         if n_steps >= options.max_steps as f64 {
-            return Err(IntegratorError::TooManySteps { max_steps: options.max_steps, t: t0 });
+            return Err(IntegratorError::TooManySteps {
+                max_steps: options.max_steps,
+                t: t0,
+            });
         }
         let n_steps = n_steps as usize;
 
         let cap = (tau_max / h).ceil() as usize + 3;
-        let mut ring = Ring { cap, dim, x: vec![0.0; cap * dim], f: vec![0.0; cap * dim] };
-        let grid = Grid { t0, h, dim, history };
+        let mut ring = Ring {
+            cap,
+            dim,
+            x: vec![0.0; cap * dim],
+            f: vec![0.0; cap * dim],
+        };
+        let grid = Grid {
+            t0,
+            h,
+            dim,
+            history,
+        };
         let mut counts = Counts::default();
         let mut traj = Trajectory::empty(dim, self.name());
 

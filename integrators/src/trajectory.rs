@@ -52,7 +52,15 @@ pub(crate) fn hermite_weight_derivatives(theta: f64) -> [f64; 4] {
 
 /// `out = w0 x0 + h w1 f0 + w2 x1 + h w3 f1`.
 #[inline]
-pub(crate) fn hermite_combine(w: &[f64; 4], h: f64, x0: &[f64], f0: &[f64], x1: &[f64], f1: &[f64], out: &mut [f64]) {
+pub(crate) fn hermite_combine(
+    w: &[f64; 4],
+    h: f64,
+    x0: &[f64],
+    f0: &[f64],
+    x1: &[f64],
+    f1: &[f64],
+    out: &mut [f64],
+) {
     let (a, b, c, d) = (w[0], h * w[1], w[2], h * w[3]);
     for i in 0..out.len() {
         out[i] = a * x0[i] + b * f0[i] + c * x1[i] + d * f1[i];
@@ -90,21 +98,42 @@ impl Trajectory {
     /// # Errors
     /// [`IntegratorError::InvalidSamples`] for `dim = 0`, no sample, wrong lengths, non-finite
     /// values or times not strictly increasing.
-    pub fn from_samples(dim: usize, times: Vec<f64>, states: Vec<f64>, derivatives: Vec<f64>) -> Result<Self, IntegratorError> {
-        let bad = |reason: &str| Err(IntegratorError::InvalidSamples { reason: reason.to_string() });
+    pub fn from_samples(
+        dim: usize,
+        times: Vec<f64>,
+        states: Vec<f64>,
+        derivatives: Vec<f64>,
+    ) -> Result<Self, IntegratorError> {
+        let bad = |reason: &str| {
+            Err(IntegratorError::InvalidSamples {
+                reason: reason.to_string(),
+            })
+        };
         if dim == 0 || times.is_empty() {
             return bad("dimension 0 or no sample");
         }
         if states.len() != times.len() * dim || derivatives.len() != times.len() * dim {
             return bad("states and derivatives must hold times.len() * dim values");
         }
-        if times.iter().chain(&states).chain(&derivatives).any(|v| !v.is_finite()) {
+        if times
+            .iter()
+            .chain(&states)
+            .chain(&derivatives)
+            .any(|v| !v.is_finite())
+        {
             return bad("non-finite value");
         }
         if times.windows(2).any(|w| w[1] <= w[0]) {
             return bad("times must be strictly increasing");
         }
-        Ok(Self { dim, times, states, derivatives, counts: Counts::default(), method: "samples".into() })
+        Ok(Self {
+            dim,
+            times,
+            states,
+            derivatives,
+            counts: Counts::default(),
+            method: "samples".into(),
+        })
     }
 
     pub(crate) fn push(&mut self, t: f64, x: &[f64], dx: &[f64]) {
@@ -224,7 +253,15 @@ impl Trajectory {
         }
         let h = self.times[b] - self.times[a];
         let w = hermite_weights((t - self.times[a]) / h);
-        hermite_combine(&w, h, self.state(a), self.derivative(a), self.state(b), self.derivative(b), out);
+        hermite_combine(
+            &w,
+            h,
+            self.state(a),
+            self.derivative(a),
+            self.state(b),
+            self.derivative(b),
+            out,
+        );
     }
 
     /// Writes the CSV `t,x0,x1,...` with one row per sample (full precision, `{:e}`-free
@@ -251,7 +288,8 @@ impl Trajectory {
     /// The CSV of [`Trajectory::write_csv`] as a string.
     pub fn to_csv_string(&self) -> String {
         let mut buf = Vec::new();
-        self.write_csv(&mut buf).expect("writing to a Vec cannot fail");
+        self.write_csv(&mut buf)
+            .expect("writing to a Vec cannot fail");
         String::from_utf8(buf).expect("the CSV is ASCII")
     }
 }

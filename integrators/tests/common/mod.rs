@@ -23,7 +23,10 @@ impl Rational {
         assert!(den != 0);
         let g = gcd(num, den).max(1);
         let s = if den < 0 { -1 } else { 1 };
-        Self { num: s * num / g, den: s * den / g }
+        Self {
+            num: s * num / g,
+            den: s * den / g,
+        }
     }
     pub fn int(n: i128) -> Self {
         Self::new(n, 1)
@@ -68,7 +71,10 @@ pub fn neg_delay_exact(pieces: &[Vec<Rational>], t: f64) -> f64 {
     }
     let k = (t.ceil() as usize).clamp(1, pieces.len());
     let u = t - (k - 1) as f64;
-    pieces[k - 1].iter().rev().fold(0.0, |acc, c| acc * u + c.to_f64())
+    pieces[k - 1]
+        .iter()
+        .rev()
+        .fold(0.0, |acc, c| acc * u + c.to_f64())
 }
 
 /// `x'(t) = -x(t - 1)`.
@@ -113,7 +119,13 @@ impl TwoDelay {
     pub fn new(lambda: f64, b: f64, c: f64, tau1: f64, tau2: f64) -> Self {
         // Characteristic equation lambda = a + b e^{-lambda tau1} + c e^{-lambda tau2}.
         let a = lambda - b * (-lambda * tau1).exp() - c * (-lambda * tau2).exp();
-        Self { a, b, c, lambda, tau: [tau1, tau2] }
+        Self {
+            a,
+            b,
+            c,
+            lambda,
+            tau: [tau1, tau2],
+        }
     }
 }
 impl DdeSystem for TwoDelay {
@@ -149,8 +161,17 @@ impl Rotation {
                 m1[i][j] = g * (m[i][0] * r[0][j] + m[i][1] * r[1][j]);
             }
         }
-        let m0 = [[alpha * m[0][0], alpha * m[0][1]], [alpha * m[1][0], alpha * m[1][1]]];
-        Self { m0, m1, sigma, omega, tau: [tau] }
+        let m0 = [
+            [alpha * m[0][0], alpha * m[0][1]],
+            [alpha * m[1][0], alpha * m[1][1]],
+        ];
+        Self {
+            m0,
+            m1,
+            sigma,
+            omega,
+            tau: [tau],
+        }
     }
     pub fn exact(&self, t: f64) -> Vec<f64> {
         let e = (self.sigma * t).exp();
@@ -166,7 +187,10 @@ impl DdeSystem for Rotation {
     }
     fn rhs(&self, _t: f64, x: &[f64], d: &[&[f64]], dx: &mut [f64]) {
         for i in 0..2 {
-            dx[i] = self.m0[i][0] * x[0] + self.m0[i][1] * x[1] + self.m1[i][0] * d[0][0] + self.m1[i][1] * d[0][1];
+            dx[i] = self.m0[i][0] * x[0]
+                + self.m0[i][1] * x[1]
+                + self.m1[i][0] * d[0][0]
+                + self.m1[i][1] * d[0][1];
         }
     }
 }

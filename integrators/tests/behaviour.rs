@@ -1,0 +1,415 @@
+//! Errors, outputs, histories and exports of every integrator.
+
+mod common;
+
+use common::{gallery, max_error, neg_delay_exact, neg_delay_pieces, NegDelay, Rational};
+use integrators::method_of_steps::breakpoints;
+use integrators::{
+    integrator_by_name, DdeSystem, History, IntegratorError, IntegratorOptions, Output, Trajectory,
+    INTEGRATOR_NAMES,
+};
+
+struct Delays(Vec<f64>);
+impl DdeSystem for Delays {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn delays(&self) -> &[f64] {
+        &self.0
+    }
+    fn rhs(&self, _t: f64, _x: &[f64], d: &[&[f64]], dx: &mut [f64]) {
+        dx[0] = -d.iter().map(|v| v[0]).sum::<f64>();
+    }
+}
+
+/// `x' = x(t - 0.5)^2`, `x = 1` before 0: blows up in finite time.
+struct BlowUp;
+impl DdeSystem for BlowUp {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn delays(&self) -> &[f64] {
+        &[0.5]
+    }
+    fn rhs(&self, _t: f64, x: &[f64], _d: &[&[f64]], dx: &mut [f64]) {
+        dx[0] = x[0] * x[0];
+    }
+}
+
+/// An ODE (no delays): `x' = -x`.
+struct Ode;
+impl DdeSystem for Ode {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn delays(&self) -> &[f64] {
+        &[]
+    }
+    fn rhs(&self, _t: f64, x: &[f64], _d: &[&[f64]], dx: &mut [f64]) {
+        dx[0] = -x[0];
+    }
+}
+
+fn opts() -> IntegratorOptions {
+    IntegratorOptions {
+        dt: 0.01,
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn closed_form_oracle_is_right() {
+    let p = neg_delay_pieces(5);
+    // By hand: p_1 = 1 - u, p_2 = -u + u^2/2, p_3 = -1/2 + u^2/2 - u^3/6: x(1) = 0, x(2) = -1/2, x(3) = -1/6.
+    let at_end = |k: usize| p[k - 1].iter().fold(Rational::int(0), |a, &c| a.add(c));
+    assert_eq!(at_end(1), Rational::int(0));
+    assert_eq!(at_end(2), Rational::new(-1, 2));
+    assert_eq!(at_end(3), Rational::new(-1, 6));
+    // Each piece satisfies x'(t) = -x(t - 1) at interior points (finite-difference check).
+    for t in [0.3, 1.7, 2.2, 3.9, 4.5] {
+        let d = (neg_delay_exact(&p, t + 1e-6) - neg_delay_exact(&p, t - 1e-6)) / 2e-6;
+        assert!((d + neg_delay_exact(&p, t - 1.0)).abs() < 1e-8, "t = {t}");
+    }
+}
+
+#[test]
+fn unknown_name_is_an_error() {
+    assert!(matches!(
+        integrator_by_name("euler"),
+        Err(IntegratorError::UnknownIntegrator { .. })
+    ));
+}
+
+#[test]
+fn invalid_inputs_are_named() {
+    let h1 = History::constant(vec![1.0]);
+    for name in INTEGRATOR_NAMES {
+        let integ = integrator_by_name(name).unwrap();
+        let run = |sys: &dyn DdeSystem, h: &History, t0: f64, t1: f64, o: &IntegratorOptions| {
+            integ.integrate(sys, h, t0, t1, o)
+        };
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(
+                matches!(
+                    run(&Delays(vec![1.0, bad]), &h1, 0.0, 1.0, &opts()),
+                    Err(IntegratorError::InvalidDelay { index: 1, .. })
+                ),
+                "{name} delay {bad}"
+            );
+        }
+        assert!(matches!(
+            run(&NegDelay, &h1, 0.0, -1.0, &opts()),
+            Err(IntegratorError::InvalidInterval { .. })
+        ));
+        assert!(matches!(
+            run(&NegDelay, &h1, 0.0, f64::NAN, &opts()),
+            Err(IntegratorError::InvalidInterval { .. })
+        ));
+        assert!(matches!(
+            run(&NegDelay, &h1, f64::NAN, 1.0, &opts()),
+            Err(IntegratorError::InvalidInterval { .. })
+        ));
+        assert!(matches!(
+            run(
+                &NegDelay,
+                &History::constant(vec![1.0, 2.0]),
+                0.0,
+                1.0,
+                &opts()
+            ),
+            Err(IntegratorError::HistoryDimension {
+                expected: 1,
+                found: 2
+            })
+        ));
+        let o = IntegratorOptions {
+            output: Output::Every(0),
+            ..opts()
+        };
+        assert!(matches!(
+            run(&NegDelay, &h1, 0.0, 1.0, &o),
+            Err(IntegratorError::InvalidOutput { .. })
+        ));
+        let o = IntegratorOptions {
+            output: Output::Times(vec![0.5, 2.0]),
+            ..opts()
+        };
+        assert!(matches!(
+            run(&NegDelay, &h1, 0.0, 1.0, &o),
+            Err(IntegratorError::InvalidOutput { .. })
+        ));
+        // A trajectory history too short for the delay.
+        let short = run(&NegDelay, &h1, 0.0, 0.5, &opts()).unwrap();
+        assert!(matches!(
+            run(
+                &NegDelay,
+                &History::from_trajectory(short),
+                0.5,
+                1.0,
+                &opts()
+            ),
+            Err(IntegratorError::HistoryTooShort { .. })
+        ));
+        // Blow-up is reported, never returned as numbers.
+        let e = run(&BlowUp, &h1, 0.0, 3.0, &opts()).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                IntegratorError::NonFiniteState { .. } | IntegratorError::StepSizeTooSmall { .. }
+            ),
+            "{name}: {e}"
+        );
+        let o = IntegratorOptions {
+            max_steps: 10,
+            ..opts()
+        };
+        assert!(
+            matches!(
+                run(&NegDelay, &h1, 0.0, 5.0, &o),
+                Err(IntegratorError::TooManySteps { .. })
+            ),
+            "{name}"
+        );
+    }
+    let rk4 = integrator_by_name("rk4-hermite").unwrap();
+    for bad in [0.0, -0.1, f64::NAN] {
+        let o = IntegratorOptions { dt: bad, ..opts() };
+        assert!(matches!(
+            rk4.integrate(&NegDelay, &h1, 0.0, 1.0, &o),
+            Err(IntegratorError::InvalidStep { what: "dt", .. })
+        ));
+    }
+    let o = IntegratorOptions { dt: 0.3, ..opts() };
+    assert!(matches!(
+        rk4.integrate(&Delays(vec![1.0, 0.2]), &h1, 0.0, 1.0, &o),
+        Err(IntegratorError::DelayShorterThanStep { index: 1, .. })
+    ));
+    let mos = integrator_by_name("method-of-steps").unwrap();
+    for (o, what) in [
+        (
+            IntegratorOptions {
+                rtol: 0.0,
+                ..opts()
+            },
+            "rtol",
+        ),
+        (
+            IntegratorOptions {
+                atol: f64::NAN,
+                ..opts()
+            },
+            "atol",
+        ),
+    ] {
+        assert!(
+            matches!(mos.integrate(&NegDelay, &h1, 0.0, 1.0, &o), Err(IntegratorError::InvalidTolerance { what: w, .. }) if w == what)
+        );
+    }
+    let o = IntegratorOptions {
+        max_step: Some(-1.0),
+        ..opts()
+    };
+    assert!(matches!(
+        mos.integrate(&NegDelay, &h1, 0.0, 1.0, &o),
+        Err(IntegratorError::InvalidStep {
+            what: "max_step",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn odes_without_delays_are_accepted() {
+    for name in INTEGRATOR_NAMES {
+        let integ = integrator_by_name(name).unwrap();
+        let tr = integ
+            .integrate(&Ode, &History::constant(vec![1.0]), 0.0, 2.0, &opts())
+            .unwrap();
+        assert!(
+            (tr.final_state()[0] - (-2.0_f64).exp()).abs() < 1e-10,
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn outputs_every_k_and_requested_times() {
+    let pieces = neg_delay_pieces(5);
+    let exact = |t: f64| vec![neg_delay_exact(&pieces, t)];
+    for name in INTEGRATOR_NAMES {
+        let integ = integrator_by_name(name).unwrap();
+        let h1 = History::constant(vec![1.0]);
+        // Every 7th step, t_end not on the grid: first and last always there.
+        let o = IntegratorOptions {
+            output: Output::Every(7),
+            ..opts()
+        };
+        let tr = integ.integrate(&NegDelay, &h1, 0.0, 4.333, &o).unwrap();
+        assert_eq!(tr.start(), 0.0);
+        assert_eq!(tr.end(), 4.333);
+        assert!(tr.times().windows(2).all(|w| w[1] > w[0]));
+        assert!(
+            max_error(&tr, &exact) < 1e-9,
+            "{name}: {}",
+            max_error(&tr, &exact)
+        );
+        if name == &"rk4-hermite" {
+            assert_eq!(tr.len(), 433 / 7 + 2);
+            assert!((tr.times()[1] - 0.07).abs() < 1e-14);
+        }
+        // Requested times, interpolated inside steps.
+        let ts = vec![0.0, 0.123, 1.0, 2.5, 3.14159, 4.333];
+        let o = IntegratorOptions {
+            output: Output::Times(ts.clone()),
+            ..opts()
+        };
+        let tr = integ.integrate(&NegDelay, &h1, 0.0, 4.333, &o).unwrap();
+        assert_eq!(tr.times(), ts.as_slice());
+        assert!(
+            max_error(&tr, &exact) < 1e-9,
+            "{name}: {}",
+            max_error(&tr, &exact)
+        );
+        // Interpolation of a trajectory (every step stored) at arbitrary times.
+        let tr = integ.integrate(&NegDelay, &h1, 0.0, 5.0, &opts()).unwrap();
+        for t in [0.0, 0.0101, 1.5, 2.71828, 4.99, 5.0] {
+            let x = tr.interpolate(t).unwrap();
+            let tol = if name == &"rk4-hermite" { 1e-9 } else { 1e-6 };
+            assert!(
+                (x[0] - exact(t)[0]).abs() < tol,
+                "{name} t = {t}: {}",
+                (x[0] - exact(t)[0]).abs()
+            );
+        }
+        assert!(matches!(
+            tr.interpolate(5.1),
+            Err(IntegratorError::OutOfRange { .. })
+        ));
+        assert!(tr.counts().rhs_evaluations > 0 && tr.counts().steps > 0);
+    }
+}
+
+#[test]
+fn rk4_costs_four_evaluations_per_step() {
+    let rk4 = integrator_by_name("rk4-hermite").unwrap();
+    let tr = rk4
+        .integrate(&NegDelay, &History::constant(vec![1.0]), 0.0, 5.0, &opts())
+        .unwrap();
+    assert_eq!(tr.counts().steps, 500);
+    assert_eq!(tr.counts().rhs_evaluations, 4 * 500 + 1);
+}
+
+#[test]
+fn rk4_uses_stored_values_exactly_when_delay_is_multiple_of_step() {
+    // With tau = 1 = 100 h and a constant history, the first piece x = 1 - t is integrated
+    // exactly by RK4: no interpolation error may enter.
+    let rk4 = integrator_by_name("rk4-hermite").unwrap();
+    let tr = rk4
+        .integrate(&NegDelay, &History::constant(vec![1.0]), 0.0, 2.0, &opts())
+        .unwrap();
+    for (i, &t) in tr.times().iter().enumerate() {
+        if t <= 1.0 {
+            assert!((tr.state(i)[0] - (1.0 - t)).abs() < 1e-14);
+        }
+    }
+}
+
+#[test]
+fn short_delay_needs_iteration_and_then_converges() {
+    let p = &gallery()[2];
+    let rk4 = integrator_by_name("rk4-hermite").unwrap();
+    let o = IntegratorOptions {
+        dt: 0.1,
+        ..Default::default()
+    };
+    assert!(matches!(
+        rk4.integrate(p.system.as_ref(), &(p.history)(), 0.0, 1.0, &o),
+        Err(IntegratorError::DelayShorterThanStep { .. })
+    ));
+    let o = IntegratorOptions {
+        dt: 0.1,
+        iterate_short_delays: true,
+        ..Default::default()
+    };
+    let tr = rk4
+        .integrate(p.system.as_ref(), &(p.history)(), 0.0, 3.0, &o)
+        .unwrap();
+    let c = tr.counts();
+    assert!(c.fixed_point_iterations >= 2 * c.steps, "{c:?}");
+    assert!(max_error(&tr, p.exact.as_ref()) < 1e-5);
+}
+
+#[test]
+fn continuing_from_a_trajectory_matches_one_run() {
+    let pieces = neg_delay_pieces(5);
+    for name in INTEGRATOR_NAMES {
+        let integ = integrator_by_name(name).unwrap();
+        let h1 = History::constant(vec![1.0]);
+        let first = integ.integrate(&NegDelay, &h1, 0.0, 2.5, &opts()).unwrap();
+        // The first trajectory must reach back to 1.5: it starts at 0, so it does.
+        let second = integ
+            .integrate(
+                &NegDelay,
+                &History::from_trajectory(first),
+                2.5,
+                5.0,
+                &opts(),
+            )
+            .unwrap();
+        let err = (second.final_state()[0] - neg_delay_exact(&pieces, 5.0)).abs();
+        let tol = if name == &"rk4-hermite" { 1e-10 } else { 1e-6 };
+        assert!(err < tol, "{name}: {err}");
+    }
+    // A trajectory built from samples works as a history too.
+    let ts: Vec<f64> = (0..=100).map(|i| -1.0 + i as f64 * 0.01).collect();
+    let xs = vec![1.0; ts.len()];
+    let ds = vec![0.0; ts.len()];
+    let hist = History::from_trajectory(Trajectory::from_samples(1, ts, xs, ds).unwrap());
+    let tr = integrator_by_name("rk4-hermite")
+        .unwrap()
+        .integrate(&NegDelay, &hist, 0.0, 2.0, &opts())
+        .unwrap();
+    assert!((tr.final_state()[0] + 0.5).abs() < 1e-10);
+    assert!(Trajectory::from_samples(1, vec![0.0, 0.0], vec![1.0, 1.0], vec![0.0, 0.0]).is_err());
+}
+
+#[test]
+fn csv_export_round_trips() {
+    let integ = integrator_by_name("rk4-hermite").unwrap();
+    let p = &gallery()[4];
+    let o = IntegratorOptions {
+        dt: 0.1,
+        output: Output::Every(5),
+        ..Default::default()
+    };
+    let tr = integ
+        .integrate(p.system.as_ref(), &(p.history)(), 0.0, 1.0, &o)
+        .unwrap();
+    let csv = tr.to_csv_string();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t,x0,x1"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), tr.len());
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[0], tr.times()[i]);
+        assert_eq!(&r[1..], tr.state(i));
+    }
+}
+
+#[test]
+fn breakpoints_are_merged_and_end_at_t_end() {
+    let b = breakpoints(0.0, 5.0, &[1.0], 5);
+    assert_eq!(b, vec![1.0, 2.0, 3.0, 4.0, 5.0]);
+    let b = breakpoints(1.0, 2.0, &[0.3, 0.2], 5);
+    // sums m1 0.3 + m2 0.2 <= 1 with m1 + m2 <= 5: 0.2 0.3 0.4 0.5 0.6 0.7 0.8 0.9 1.0(end)
+    let expect = [1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0];
+    assert_eq!(b.len(), expect.len(), "{b:?}");
+    for (x, y) in b.iter().zip(expect) {
+        assert!((x - y).abs() < 1e-12);
+    }
+    assert_eq!(breakpoints(0.0, 3.0, &[], 5), vec![3.0]);
+}
