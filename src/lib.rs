@@ -1,1 +1,2 @@
 //! Torsional delayed resonators.
+pub mod simulation;

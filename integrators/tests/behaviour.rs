@@ -260,7 +260,7 @@ fn outputs_every_k_and_requested_times() {
             assert!((tr.times()[1] - 0.07).abs() < 1e-14);
         }
         // Requested times, interpolated inside steps.
-        let ts = vec![0.0, 0.123, 1.0, 2.5, 3.14159, 4.333];
+        let ts = vec![0.0, 0.123, 1.0, 2.5, 3.3, 4.333];
         let o = IntegratorOptions {
             output: Output::Times(ts.clone()),
             ..opts()
@@ -274,7 +274,7 @@ fn outputs_every_k_and_requested_times() {
         );
         // Interpolation of a trajectory (every step stored) at arbitrary times.
         let tr = integ.integrate(&NegDelay, &h1, 0.0, 5.0, &opts()).unwrap();
-        for t in [0.0, 0.0101, 1.5, 2.71828, 4.99, 5.0] {
+        for t in [0.0, 0.0101, 1.5, 2.777, 4.99, 5.0] {
             let x = tr.interpolate(t).unwrap();
             let tol = if name == &"rk4-hermite" { 1e-9 } else { 1e-6 };
             assert!(

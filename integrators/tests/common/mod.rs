@@ -186,11 +186,8 @@ impl DdeSystem for Rotation {
         &self.tau
     }
     fn rhs(&self, _t: f64, x: &[f64], d: &[&[f64]], dx: &mut [f64]) {
-        for i in 0..2 {
-            dx[i] = self.m0[i][0] * x[0]
-                + self.m0[i][1] * x[1]
-                + self.m1[i][0] * d[0][0]
-                + self.m1[i][1] * d[0][1];
+        for ((out, m0), m1) in dx.iter_mut().zip(&self.m0).zip(&self.m1) {
+            *out = m0[0] * x[0] + m0[1] * x[1] + m1[0] * d[0][0] + m1[1] * d[0][1];
         }
     }
 }
