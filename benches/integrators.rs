@@ -1,0 +1,150 @@
+//! Integrators on the JiTCDDE problem of `shared/peers/README.md`: the paper's coupled system at
+//! `wbar = 1`, extended DR (`alpha = 1`, `l = 2`), `F = 1 Nm` at `w = w_n`, zero history, `[0, 2]` s.
+//!
+//! Before timing, each method's cheapest setting reaching an error `<= 1e-9` (per component,
+//! relative to the component's maximum over `[0, 2]`) against the reference final state is
+//! selected from a fixed ladder and printed with its error and counts. Then: the method of steps
+//! at that `rtol`, RK4-Hermite at that `h`, and the per-step cost of RK4-Hermite against four
+//! right-hand side evaluations.
+//!
+//! Run: `cargo bench --bench integrators`.
+
+use std::f64::consts::PI;
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use integrators::{DdeSystem, History, IntegratorOptions, Output};
+use nalgebra::DMatrix;
+use spectral::{DelayedTerm, LinearDelaySystem};
+use torsional_dr::simulation::{simulate, Forcing, LinearDde};
+
+const KA: f64 = 320.0;
+const BA: f64 = 0.01;
+const JA: f64 = 0.009;
+const K1: f64 = 6420.0;
+const B1: f64 = 90.0;
+const J1: f64 = 0.045;
+/// Reference final state (method of steps with DOP853 at rtol 1e-12, shared/peers/README.md).
+const REFERENCE: [f64; 4] = [
+    -5.062190348e-04,
+    -5.682253989e-01,
+    -1.935371062e-06,
+    -2.217507492e-04,
+];
+/// The components' maxima over [0, 2] quoted with the reference.
+const SCALE: [f64; 4] = [0.00305, 0.576, 7.42e-05, 0.0111];
+const TARGET: f64 = 1e-9;
+
+fn problem() -> (LinearDde, f64) {
+    let w = (KA / JA).sqrt();
+    let (gp, gv, tau) = (KA - JA * w * w, BA, 2.0 * PI / w);
+    #[rustfmt::skip]
+    let a0 = DMatrix::from_row_slice(4, 4, &[
+        0.0, 1.0, 0.0, 0.0,
+        -(KA - gp) / JA, -BA / JA, KA / JA, BA / JA,
+        0.0, 0.0, 0.0, 1.0,
+        (KA - gp) / J1, BA / J1, -(KA + K1) / J1, -(BA + B1) / J1,
+    ]);
+    let mut a1 = DMatrix::zeros(4, 4);
+    a1[(1, 1)] = gv / JA;
+    a1[(3, 1)] = -gv / J1;
+    let sys = LinearDelaySystem::new(a0, vec![DelayedTerm { tau, matrix: a1 }]).unwrap();
+    let forcing = Forcing {
+        b: vec![0.0, 0.0, 0.0, 1.0 / J1],
+        amplitude: 1.0,
+        omega: w,
+    };
+    (LinearDde::new(&sys, Some(forcing)).unwrap(), tau)
+}
+
+fn error(x: &[f64]) -> f64 {
+    (0..4)
+        .map(|j| (x[j] - REFERENCE[j]).abs() / SCALE[j])
+        .fold(0.0, f64::max)
+}
+
+fn final_only() -> Output {
+    Output::Every(usize::MAX)
+}
+
+fn mos_options(rtol: f64) -> IntegratorOptions {
+    IntegratorOptions {
+        rtol,
+        atol: rtol * 1e-2,
+        output: final_only(),
+        ..Default::default()
+    }
+}
+
+fn rk4_options(tau: f64, m: usize) -> IntegratorOptions {
+    IntegratorOptions {
+        dt: tau / m as f64,
+        output: final_only(),
+        ..Default::default()
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let (dde, tau) = problem();
+    let history = History::constant(vec![0.0; 4]);
+
+    let rtol = [1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12]
+        .into_iter()
+        .find(|&r| {
+            let tr = simulate(&dde, "method-of-steps", &history, 2.0, &mos_options(r)).unwrap();
+            let e = error(tr.final_state());
+            println!(
+                "method-of-steps rtol {r:e} (atol rtol/100): error {e:.3e}, {:?}",
+                tr.counts()
+            );
+            e <= TARGET
+        })
+        .expect("no rtol of the ladder reaches the target");
+    let m = [200usize, 300, 400, 500, 600, 700, 800, 1000, 1200, 1500]
+        .into_iter()
+        .find(|&m| {
+            let tr = simulate(&dde, "rk4-hermite", &history, 2.0, &rk4_options(tau, m)).unwrap();
+            let e = error(tr.final_state());
+            println!(
+                "rk4-hermite h = tau/{m} = {:.4e}: error {e:.3e}, {:?}",
+                tau / m as f64,
+                tr.counts()
+            );
+            e <= TARGET
+        })
+        .expect("no step of the ladder reaches the target");
+
+    let mut g = c.benchmark_group("jitcdde-problem");
+    g.sample_size(20);
+    g.bench_function(format!("method-of-steps rtol={rtol:e}"), |b| {
+        let o = mos_options(rtol);
+        b.iter(|| simulate(black_box(&dde), "method-of-steps", &history, 2.0, &o).unwrap())
+    });
+    g.bench_function(format!("rk4-hermite h=tau/{m}"), |b| {
+        let o = rk4_options(tau, m);
+        b.iter(|| simulate(black_box(&dde), "rk4-hermite", &history, 2.0, &o).unwrap())
+    });
+    g.finish();
+
+    // Per-step cost of RK4-Hermite against four rhs evaluations (steps = 2 s / h).
+    let steps = (2.0 / (tau / m as f64)).ceil();
+    println!("rk4-hermite steps per run: {steps}");
+    let mut g = c.benchmark_group("rk4-step-cost");
+    g.bench_function("four rhs evaluations", |b| {
+        let x = [0.1, -0.2, 0.3, 0.4];
+        let xd = [-0.5, 0.6, 0.7, -0.8];
+        let mut dx = [0.0; 4];
+        let mut t = 0.0;
+        b.iter(|| {
+            for _ in 0..4 {
+                t += 1e-5;
+                dde.rhs(black_box(t), black_box(&x), &[black_box(&xd[..])], &mut dx);
+                black_box(&dx);
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
