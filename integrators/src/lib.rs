@@ -17,9 +17,9 @@
 //! The solution of a DDE is in general not smooth: `x'` jumps at `t0` (the history's derivative
 //! need not match `f`), and the jump propagates to `x''` at `t0 + tau_k`, to `x'''` at
 //! `t0 + tau_j + tau_k`, ... (Bellen & Zennaro, *Numerical Methods for Delay Differential
-//! Equations*, OUP 2003, §2.2 and §3). A one-step method of order `p` keeps its order only if its
+//! Equations*, OUP 2003, on the propagation of discontinuities). A one-step method of order `p` keeps its order only if its
 //! steps do not straddle breakpoints of order `< p` and the delayed values it uses are accurate to
-//! `O(h^{p})` (Bellen & Zennaro §3.3-§4). [`MethodOfSteps`] steps onto every breakpoint up to
+//! `O(h^{p})` (Bellen & Zennaro, on continuous extensions of one-step methods). [`MethodOfSteps`] steps onto every breakpoint up to
 //! [`IntegratorOptions::breakpoint_order`]; [`Rk4Hermite`] has a fixed grid, so it is of order 4
 //! when every delay is a multiple of the step (the breakpoints are then grid points) or when the
 //! history is consistent enough for the solution to be smooth; otherwise its order drops near
