@@ -8,6 +8,7 @@
 //!   system for the `spectral` crate.
 //! - [`problem`]: TOML problem files.
 //! - [`stability`]: certified spectral abscissa by two independent methods.
+//! - [`simulation`]: linear delay systems with harmonic forcing as `integrators::DdeSystem`.
 #![warn(missing_docs)]
 
 pub mod cli;
@@ -15,6 +16,7 @@ pub mod coupled;
 pub mod error;
 pub mod params;
 pub mod problem;
+pub mod simulation;
 pub mod stability;
 pub mod tuning;
 
