@@ -275,3 +275,161 @@ fn roots_and_abscissa_reject_bad_input_with_status_2() {
         );
     }
 }
+
+#[test]
+fn simulate_csv_has_header_first_and_last_times() {
+    let out = dde(&[
+        "simulate",
+        "docs/examples/oscillator.toml",
+        "--t-end",
+        "1.0",
+        "--dt",
+        "0.01",
+        "--every",
+        "7",
+        "--csv",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,x0,x1"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows[0], vec![0.0, 1.0, 0.0], "the history's value at t = 0");
+    assert!(
+        (rows.last().unwrap()[0] - 1.0).abs() < 1e-12,
+        "the last time is t_end"
+    );
+    // 100 steps, every 7th: 0, 7, ..., 98, and the last (100).
+    assert_eq!(rows.len(), 15 + 1);
+    // Before the delay acts (t < 1.3) the oscillator is x'' + 0.2 x' + 4 x = 0, x(0) = 1:
+    // x(t) = e^{-0.1 t} (cos(w t) + 0.1/w sin(w t)), w = sqrt(4 - 0.01).
+    let w = (4.0f64 - 0.01).sqrt();
+    for r in &rows {
+        let t = r[0];
+        let exact = (-0.1 * t).exp() * ((w * t).cos() + 0.1 / w * (w * t).sin());
+        assert!((r[1] - exact).abs() < 1e-8, "t = {t}: {} vs {exact}", r[1]);
+    }
+}
+
+#[test]
+fn simulate_methods_agree_on_the_resonator() {
+    let a = json(&[
+        "simulate",
+        "docs/examples/resonator.toml",
+        "--t-end",
+        "1",
+        "--json",
+    ]);
+    let b = json(&[
+        "simulate",
+        "docs/examples/resonator.toml",
+        "--t-end",
+        "1",
+        "--method",
+        "method-of-steps",
+        "--rtol",
+        "1e-11",
+        "--atol",
+        "1e-13",
+        "--json",
+    ]);
+    let (xa, xb) = (
+        a["final_state"].as_array().unwrap(),
+        b["final_state"].as_array().unwrap(),
+    );
+    for (u, v) in xa.iter().zip(xb) {
+        let (u, v) = (u.as_f64().unwrap(), v.as_f64().unwrap());
+        assert!((u - v).abs() < 1e-6 * v.abs().max(1e-6), "{u} vs {v}");
+    }
+    assert!(b["counts"]["steps"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn simulate_rejects_bad_input_with_status_2() {
+    let dir = std::env::temp_dir().join(format!("dde-cli-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad_history = dir.join("bad_history.toml");
+    std::fs::write(
+        &bad_history,
+        "[linear_system]\na0 = [[-1.0]]\n[[linear_system.delayed]]\ntau = 1.0\na = [[0.5]]\n[simulation]\nhistory = [1.0, 2.0]\n",
+    )
+    .unwrap();
+    let bad = bad_history.to_str().unwrap();
+    for args in [
+        &[
+            "simulate",
+            "docs/examples/resonator.toml",
+            "--t-end",
+            "1",
+            "--dt",
+            "0",
+        ][..],
+        &[
+            "simulate",
+            "docs/examples/resonator.toml",
+            "--t-end",
+            "1",
+            "--dt",
+            "-1e-3",
+        ],
+        &[
+            "simulate",
+            "docs/examples/resonator.toml",
+            "--t-end",
+            "1",
+            "--dt",
+            "NaN",
+        ],
+        &["simulate", "docs/examples/resonator.toml", "--t-end", "-1"],
+        &["simulate", "docs/examples/resonator.toml", "--t-end", "NaN"],
+        &[
+            "simulate",
+            "docs/examples/resonator.toml",
+            "--t-end",
+            "1",
+            "--dt",
+            "0.5",
+        ],
+        &[
+            "simulate",
+            "docs/examples/resonator.toml",
+            "--t-end",
+            "1",
+            "--method",
+            "euler",
+        ],
+        &[
+            "simulate",
+            "docs/examples/resonator.toml",
+            "--t-end",
+            "1",
+            "--every",
+            "0",
+        ],
+        &[
+            "simulate",
+            "docs/examples/retarded_scalar.toml",
+            "--t-end",
+            "1",
+        ],
+        &["simulate", bad, "--t-end", "1"],
+    ] {
+        let out = dde(args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            !String::from_utf8_lossy(&out.stderr).contains("panicked"),
+            "{args:?}"
+        );
+    }
+}

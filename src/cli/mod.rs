@@ -5,6 +5,7 @@
 
 mod roots;
 mod show;
+mod simulate;
 mod tune;
 
 use std::process::ExitCode;
@@ -69,6 +70,8 @@ enum Command {
     Roots(roots::RootsArgs),
     /// The certified spectral abscissa (rightmost root) and stability.
     Abscissa(roots::AbscissaArgs),
+    /// Integrate a linear system or a forced resonator (CSV with --csv).
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Runs the command line with the process arguments.
@@ -85,6 +88,7 @@ pub fn main() -> ExitCode {
         Command::Show(args) => show::run(&args),
         Command::Roots(args) => roots::run_roots(&args),
         Command::Abscissa(args) => roots::run_abscissa(&args),
+        Command::Simulate(args) => simulate::run(&args),
     };
     match result {
         Ok(output) => {
