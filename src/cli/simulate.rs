@@ -80,10 +80,12 @@ fn default_step(system: &spectral::LinearDelaySystem) -> f64 {
 pub(crate) fn run(args: &SimulateArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
     let (system, forcing) = match &problem.kind {
-        ProblemKind::QuasiPolynomial(_) => return Err(CliError::input(format!(
+        ProblemKind::QuasiPolynomial(_) => {
+            return Err(CliError::input(format!(
             "{}: a quasi_polynomial has no state to simulate; give a linear_system or a resonator",
             problem.path.display()
-        ))),
+        )))
+        }
         ProblemKind::LinearSystem(sys) => (sys.clone(), None),
         ProblemKind::Resonator(cs) => (
             cs.linear_system(),
