@@ -170,3 +170,44 @@ pub fn simulate(
     let integrator = integrator_by_name(method)?;
     Ok(integrator.integrate(system, history, 0.0, t_end, options)?)
 }
+
+/// `min(1e-3, tau_min / 20, 0.05 / rho(A0))`, shrunk so that it divides the smallest delay (no
+/// interpolation of the delayed state at that delay). `0.05 / rho` keeps `h lambda` of the
+/// fastest undelayed mode at 0.05, where RK4's local error `(h lambda)^5 / 120` is ~3e-9.
+pub fn default_step(system: &spectral::LinearDelaySystem) -> f64 {
+    let rho = system
+        .a0()
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max);
+    let mut h = 1e-3f64;
+    if rho > 0.0 && rho.is_finite() {
+        h = h.min(0.05 / rho);
+    }
+    let tau_min = system.delays().into_iter().fold(f64::INFINITY, f64::min);
+    if tau_min.is_finite() && tau_min > 0.0 {
+        h = h.min(tau_min / 20.0);
+        h = tau_min / (tau_min / h).ceil();
+    }
+    h
+}
+
+/// The coupled system of [`crate::coupled`] forced by `f = F sin(w t)` on the primary, `w` the
+/// absorber's tuned frequency.
+///
+/// # Errors
+/// A non-finite amplitude.
+pub fn forced_coupled_system(
+    system: &crate::coupled::CoupledSystem,
+    amplitude: f64,
+) -> Result<LinearDde, SimulationError> {
+    LinearDde::new(
+        &system.linear_system(),
+        Some(Forcing {
+            b: system.forcing_vector(),
+            amplitude,
+            omega: system.tuning.omega,
+        }),
+    )
+}

@@ -50,6 +50,21 @@ pub fn registry() -> Vec<Entry> {
         name: "tuning",
         about: "tuning laws against wbar: classical g, tau (branches 1-3); extended g_p, g_v, tau (alpha = 1)",
         build: figs::tuning::build,
+    },
+    Entry {
+        name: "fig4",
+        about: "Fig. 4: th_1(t) at 30 Hz, passive absorber, classical DR, extended DR",
+        build: figs::primary_response::fig4,
+    },
+    Entry {
+        name: "fig5",
+        about: "Fig. 5: th_1(t) at 15 Hz, passive absorber, classical DR, extended DR",
+        build: figs::primary_response::fig5,
+    },
+    Entry {
+        name: "fig6",
+        about: "Fig. 6: th_1(t) at 80 Hz, passive absorber, classical DR, extended DR",
+        build: figs::primary_response::fig6,
     }]
 }
 

@@ -8,7 +8,9 @@ use serde_json::json;
 
 use super::{fmt_num, CliError};
 use crate::problem::{Problem, ProblemKind};
-use crate::simulation::{simulate, Forcing, LinearDde, SimulationError};
+use crate::simulation::{
+    default_step, forced_coupled_system, simulate, LinearDde, SimulationError,
+};
 
 /// Arguments of `dde simulate`.
 #[derive(Debug, Args)]
@@ -55,51 +57,28 @@ fn integrator_error(e: SimulationError) -> CliError {
     }
 }
 
-/// `min(1e-3, tau_min / 20, 0.05 / rho(A0))`, shrunk so that it divides the smallest delay (no
-/// interpolation of the delayed state at that delay). `0.05 / rho` keeps `h lambda` of the
-/// fastest undelayed mode at 0.05, where RK4's local error `(h lambda)^5 / 120` is ~3e-9.
-fn default_step(system: &spectral::LinearDelaySystem) -> f64 {
-    let rho = system
-        .a0()
-        .complex_eigenvalues()
-        .iter()
-        .map(|l| l.norm())
-        .fold(0.0, f64::max);
-    let mut h = 1e-3f64;
-    if rho > 0.0 && rho.is_finite() {
-        h = h.min(0.05 / rho);
-    }
-    let tau_min = system.delays().into_iter().fold(f64::INFINITY, f64::min);
-    if tau_min.is_finite() && tau_min > 0.0 {
-        h = h.min(tau_min / 20.0);
-        h = tau_min / (tau_min / h).ceil();
-    }
-    h
-}
-
 pub(crate) fn run(args: &SimulateArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
-    let (system, forcing) = match &problem.kind {
+    let (system, dde) = match &problem.kind {
         ProblemKind::QuasiPolynomial(_) => {
             return Err(CliError::input(format!(
             "{}: a quasi_polynomial has no state to simulate; give a linear_system or a resonator",
             problem.path.display()
         )))
         }
-        ProblemKind::LinearSystem(sys) => (sys.clone(), None),
+        ProblemKind::LinearSystem(sys) => (
+            sys.clone(),
+            LinearDde::new(sys, None).map_err(integrator_error)?,
+        ),
         ProblemKind::Resonator(cs) => (
             cs.linear_system(),
-            Some(Forcing {
-                b: cs.forcing_vector(),
-                amplitude: problem.simulation.forcing_amplitude,
-                omega: cs.tuning.omega,
-            }),
+            forced_coupled_system(cs, problem.simulation.forcing_amplitude)
+                .map_err(integrator_error)?,
         ),
     };
     if args.every == 0 {
         return Err(CliError::input("--every must be at least 1"));
     }
-    let dde = LinearDde::new(&system, forcing).map_err(integrator_error)?;
     let dt = args.dt.unwrap_or_else(|| default_step(&system));
     // --dt is RK4's step and the adaptive method's first and maximum step; without it the
     // adaptive method chooses its own.
