@@ -74,7 +74,7 @@ fn simulation_after_the_transient_agrees() {
     let w = 2.0 * PI * hz;
     let period = 1.0 / hz;
     let t_end = 12.0;
-    let mut amplitude = |t: Tuning| {
+    let amplitude = |t: Tuning| {
         let cs = CoupledSystem::new(p, t);
         let dde = forced_coupled_system(&cs, 1.0).unwrap();
         let opts = IntegratorOptions {
