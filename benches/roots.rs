@@ -53,11 +53,13 @@ fn bench(c: &mut Criterion) {
     for (name, problem) in cases() {
         let r = finder.find(&problem, &region).unwrap();
         let mut line = format!(
-            "{name}: {} roots, count {:?}, certified {}, {} evaluations",
+            "{name}: {} roots, count {:?}, certified {}, {} evaluations ({} grid points, {} Newton iterations)",
             r.roots.len(),
             r.count,
             r.certified,
-            r.stats.evaluations
+            r.stats.evaluations,
+            r.stats.grid_points,
+            r.stats.newton_iterations
         );
         if let Some(peer) = peers.as_ref().and_then(|v| v.get(&name)) {
             let theirs: Vec<Complex64> = peer[1]
@@ -83,6 +85,16 @@ fn bench(c: &mut Criterion) {
         }
         println!("{line}");
     }
+    // The unit of work every method pays: one evaluation of h(s) = det M(s) (with h'(s)).
+    let mut g = c.benchmark_group("evaluation");
+    let (_, problem) = &cases()[0];
+    let q = problem.quasi_polynomial().clone();
+    let s0 = Complex64::new(-1.0, 95.0);
+    g.bench_function("h", |b| b.iter(|| q.eval(black_box(s0))));
+    g.bench_function("h_and_derivative", |b| {
+        b.iter(|| q.eval_with_derivative(black_box(s0)))
+    });
+    g.finish();
     let mut g = c.benchmark_group("qpmr");
     for (name, problem) in cases() {
         g.bench_function(&name, |b| {
