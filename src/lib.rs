@@ -6,6 +6,7 @@
 //! - [`tuning`]: classical and extended DR tuning laws (eqs. 4-5, 9-11, corrected).
 //! - [`coupled`]: the coupled DR + primary system (eqs. 12-17, corrected) as a linear delay
 //!   system for the `spectral` crate.
+//! - [`driveline`]: a vehicle driveline with the extended DR on its output shaft (Figs. 7-8).
 //! - [`problem`]: TOML problem files.
 //! - [`stability`]: certified spectral abscissa by two independent methods.
 //! - [`simulation`]: linear delay systems with harmonic forcing as `integrators::DdeSystem`.
@@ -13,6 +14,7 @@
 
 pub mod cli;
 pub mod coupled;
+pub mod driveline;
 pub mod error;
 pub mod params;
 pub mod problem;
