@@ -46,11 +46,23 @@ pub struct Entry {
 
 /// Every figure, in drawing order.
 pub fn registry() -> Vec<Entry> {
-    vec![Entry {
-        name: "tuning",
-        about: "tuning laws against wbar: classical g, tau (branches 1-3); extended g_p, g_v, tau (alpha = 1)",
-        build: figs::tuning::build,
-    }]
+    vec![
+        Entry {
+            name: "tuning",
+            about: "tuning laws against wbar: classical g, tau (branches 1-3); extended g_p, g_v, tau (alpha = 1)",
+            build: figs::tuning::build,
+        },
+        Entry {
+            name: "fig7",
+            about: "driveline output-shaft speed (rpm), 40 Hz ripple: extended DR switched on at 1.5 s vs never",
+            build: figs::driveline::build_fig7,
+        },
+        Entry {
+            name: "fig8",
+            about: "zoom of fig7: the last 0.1 s without and with the DR, peak-to-peak in the notes",
+            build: figs::driveline::build_fig8,
+        },
+    ]
 }
 
 /// The entries named in `only` (all when `None`), in registry order.

@@ -1,3 +1,4 @@
 //! One module per figure; each `build()` computes its data through the root library.
 
+pub mod driveline;
 pub mod tuning;
