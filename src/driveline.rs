@@ -1,12 +1,12 @@
 //! A vehicle driveline in 4th gear with a torsional delayed resonator (DR) on the output shaft:
 //! the model behind the paper's Figs. 7-8 (section 4.2), which the paper does not print
-//! (it cites Kiencke & Nielsen, *Automotive Control Systems*, its ref. [18]). Parameters and their
+//! (it cites Kiencke & Nielsen, *Automotive Control Systems*, its ref. \[18\]). Parameters and their
 //! sources are in `docs/driveline.md`.
 //!
 //! # The model
 //! ```text
 //!  T_e(t)    clutch k_c, b_c     gearbox i_t       shaft k_1, b_1     road load T_r(w_L)
-//!  J_e  ----/\/\/\----  [ i_t ]  ----  J_1  ----/\/\/\----  J_load  ----||
+//!  J_e  ----/\/\/\----  ( i_t )  ----  J_1  ----/\/\/\----  J_load  ----||
 //!                                       |
 //!                                  DR: k_a, b_a, J_a, u(t)
 //! ```
@@ -20,7 +20,7 @@
 //!   the load as the torque `T_r = r_w F / i_f`.
 //!
 //! The state is in twist coordinates, so that no rigid-body rotation (and no zero eigenvalue)
-//! appears: `x = [phi_c, w_e, w_1, phi_1, w_L, th_r, w_r]` (indices [`PHI_C`] ... [`W_R`]) with
+//! appears: `x = (phi_c, w_e, w_1, phi_1, w_L, th_r, w_r)` (indices [`PHI_C`] ... [`W_R`]) with
 //! the clutch twist `phi_c = th_e - i_t th_1`, the speeds `w_e`, `w_1`, `w_L` (the load's on the
 //! output-shaft scale), the shaft twist `phi_1 = th_1 - th_L` and the absorber's angle and
 //! speed relative to the output shaft `th_r = th_a - th_1`, `w_r = th_r'`:
@@ -70,19 +70,19 @@ use crate::error::ModelError;
 use crate::params::Parameters;
 use crate::tuning::{self, Tuning};
 
-/// Index of the clutch twist `phi_c = th_e - i_t th_1` [rad].
+/// Index of the clutch twist `phi_c = th_e - i_t th_1` (rad).
 pub const PHI_C: usize = 0;
-/// Index of the engine speed `w_e` [rad/s].
+/// Index of the engine speed `w_e` (rad/s).
 pub const W_E: usize = 1;
-/// Index of the output-shaft speed `w_1` [rad/s].
+/// Index of the output-shaft speed `w_1` (rad/s).
 pub const W_1: usize = 2;
-/// Index of the shaft twist `phi_1 = th_1 - th_L` [rad].
+/// Index of the shaft twist `phi_1 = th_1 - th_L` (rad).
 pub const PHI_1: usize = 3;
-/// Index of the load speed `w_L` (output-shaft scale, `i_f` times the wheel speed) [rad/s].
+/// Index of the load speed `w_L` (output-shaft scale, `i_f` times the wheel speed) (rad/s).
 pub const W_L: usize = 4;
-/// Index of the absorber's angle relative to the output shaft `th_r = th_a - th_1` [rad].
+/// Index of the absorber's angle relative to the output shaft `th_r = th_a - th_1` (rad).
 pub const TH_R: usize = 5;
-/// Index of the absorber's relative speed `w_r = th_r'` [rad/s].
+/// Index of the absorber's relative speed `w_r = th_r'` (rad/s).
 pub const W_R: usize = 6;
 /// The state dimension.
 pub const DIM: usize = 7;
@@ -95,31 +95,31 @@ pub const RAD_S_TO_RPM: f64 = 60.0 / (2.0 * PI);
 pub struct DrivelineParams {
     /// The absorber (`k_a, b_a, J_a`) and the output shaft (`k_1, b_1, J_1`): Table 1.
     pub table_1: Parameters,
-    /// Engine (crankshaft and flywheel) inertia `J_e` [kg m^2].
+    /// Engine (crankshaft and flywheel) inertia `J_e` (kg m^2).
     pub j_e: f64,
-    /// Clutch damper stiffness `k_c` [N m/rad].
+    /// Clutch damper stiffness `k_c` (N m/rad).
     pub k_c: f64,
-    /// Clutch damper damping `b_c` [N m s/rad].
+    /// Clutch damper damping `b_c` (N m s/rad).
     pub b_c: f64,
-    /// Gearbox ratio `i_t` (4th gear) [-].
+    /// Gearbox ratio `i_t` (4th gear) (-).
     pub i_t: f64,
-    /// Final-drive ratio `i_f` [-].
+    /// Final-drive ratio `i_f` (-).
     pub i_f: f64,
-    /// Inertia of one wheel `J_w` [kg m^2].
+    /// Inertia of one wheel `J_w` (kg m^2).
     pub j_w: f64,
-    /// Vehicle mass `m` [kg].
+    /// Vehicle mass `m` (kg).
     pub mass: f64,
-    /// Wheel rolling radius `r_w` [m].
+    /// Wheel rolling radius `r_w` (m).
     pub r_w: f64,
-    /// Rolling-resistance coefficient `C_rr` [-].
+    /// Rolling-resistance coefficient `C_rr` (-).
     pub c_rr: f64,
-    /// Air density `rho` [kg/m^3].
+    /// Air density `rho` (kg/m^3).
     pub rho: f64,
-    /// Drag coefficient `C_d` [-].
+    /// Drag coefficient `C_d` (-).
     pub c_d: f64,
-    /// Frontal area `A` [m^2].
+    /// Frontal area `A` (m^2).
     pub area: f64,
-    /// Gravitational acceleration `g` [m/s^2].
+    /// Gravitational acceleration `g` (m/s^2).
     pub gravity: f64,
 }
 
@@ -185,18 +185,18 @@ impl DrivelineParams {
         Ok(())
     }
 
-    /// The load inertia referred to the output shaft, `(4 J_w + m r_w^2) / i_f^2` [kg m^2].
+    /// The load inertia referred to the output shaft, `(4 J_w + m r_w^2) / i_f^2` (kg m^2).
     pub fn j_load(&self) -> f64 {
         (4.0 * self.j_w + self.mass * self.r_w * self.r_w) / (self.i_f * self.i_f)
     }
 
-    /// Vehicle speed [m/s] at the load speed `w_l` (output-shaft scale) [rad/s].
+    /// Vehicle speed (m/s) at the load speed `w_l` (output-shaft scale) (rad/s).
     pub fn vehicle_speed(&self, w_l: f64) -> f64 {
         self.r_w * w_l / self.i_f
     }
 
     /// The road-load torque on the output shaft at load speed `w_l`:
-    /// `r_w (C_rr m g + rho C_d A v |v| / 2) / i_f` [N m].
+    /// `r_w (C_rr m g + rho C_d A v |v| / 2) / i_f` (N m).
     #[inline]
     pub fn road_torque(&self, w_l: f64) -> f64 {
         let v = self.vehicle_speed(w_l);
@@ -207,7 +207,7 @@ impl DrivelineParams {
     }
 
     /// `d T_r / d w_l` at `w_l`: the linearised aero drag `rho C_d A |v| r_w^2 / i_f^2`
-    /// [N m s/rad].
+    /// (N m s/rad).
     pub fn road_damping(&self, w_l: f64) -> f64 {
         let v = self.vehicle_speed(w_l);
         self.rho * self.c_d * self.area * v.abs() * self.r_w * self.r_w / (self.i_f * self.i_f)
@@ -217,17 +217,17 @@ impl DrivelineParams {
 /// The cruise equilibrium (ripple off, every speed locked).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OperatingPoint {
-    /// Output-shaft speed `w_1` [rad/s].
+    /// Output-shaft speed `w_1` (rad/s).
     pub output_speed: f64,
-    /// Engine speed `i_t w_1` [rad/s].
+    /// Engine speed `i_t w_1` (rad/s).
     pub engine_speed: f64,
-    /// Vehicle speed [m/s].
+    /// Vehicle speed (m/s).
     pub vehicle_speed: f64,
-    /// Road-load torque on the output shaft `T_r(w_1)` [N m].
+    /// Road-load torque on the output shaft `T_r(w_1)` (N m).
     pub road_torque: f64,
-    /// The mean engine torque that holds the speed, `T_r / i_t` [N m].
+    /// The mean engine torque that holds the speed, `T_r / i_t` (N m).
     pub t_mean: f64,
-    /// Linearised aero drag on the output shaft `d T_r / d w_L` [N m s/rad].
+    /// Linearised aero drag on the output shaft `d T_r / d w_L` (N m s/rad).
     pub road_damping: f64,
     /// The equilibrium state (see the module docs).
     pub state: [f64; DIM],
@@ -244,7 +244,7 @@ pub enum Control {
     SwitchedOn {
         /// The tuning.
         tuning: Tuning,
-        /// The switch-on time [s].
+        /// The switch-on time (s).
         t_on: f64,
     },
 }
@@ -274,13 +274,13 @@ pub struct Driveline {
 
 /// The paper's case: the 40 Hz firing-order ripple of a 4-cylinder at 1200 rpm.
 pub const RIPPLE_HZ: f64 = 40.0;
-/// The output-shaft speed of the operating point [rpm].
+/// The output-shaft speed of the operating point (rpm).
 pub const OUTPUT_RPM: f64 = 1170.0;
-/// The assumed ripple amplitude [N m] (see `docs/driveline.md`).
+/// The assumed ripple amplitude (N m) (see `docs/driveline.md`).
 pub const RIPPLE_AMPLITUDE: f64 = 30.0;
 
 impl Driveline {
-    /// The driveline at output-shaft speed `output_speed` [rad/s], ripple
+    /// The driveline at output-shaft speed `output_speed` (rad/s), ripple
     /// `T_ripple sin(ripple_omega t)` on the engine, and the DR's feedback `control`.
     ///
     /// # Errors
@@ -389,7 +389,7 @@ impl Driveline {
         )
     }
 
-    /// The same driveline with another ripple amplitude [N m].
+    /// The same driveline with another ripple amplitude (N m).
     ///
     /// # Errors
     /// As [`Driveline::new`].
@@ -418,7 +418,7 @@ impl Driveline {
         &self.control
     }
 
-    /// The ripple `(amplitude [N m], angular frequency [rad/s])`.
+    /// The ripple `(amplitude (N m), angular frequency (rad/s))`.
     pub fn ripple(&self) -> (f64, f64) {
         (self.ripple_amplitude, self.ripple_omega)
     }
@@ -428,7 +428,7 @@ impl Driveline {
         self.control.tuning()
     }
 
-    /// The engine torque `T_mean + T_ripple sin(w_f t)` [N m].
+    /// The engine torque `T_mean + T_ripple sin(w_f t)` (N m).
     #[inline]
     pub fn engine_torque(&self, t: f64) -> f64 {
         self.op.t_mean + self.ripple_amplitude * (self.ripple_omega * t).sin()
