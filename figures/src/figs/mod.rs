@@ -1,4 +1,5 @@
 //! One module per figure; each `build()` computes its data through the root library.
 
+pub mod driveline;
 pub mod primary_response;
 pub mod tuning;
