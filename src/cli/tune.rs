@@ -74,10 +74,12 @@ pub(crate) fn run(args: &TuneArgs) -> Result<String, CliError> {
     };
     let t = tuning::tune(&params, args.variant, omega, args.alpha, args.branch)?;
     let wbar = omega / params.natural_frequency();
+    // Echo the frequency as given rather than as recomputed from omega (no 14.999999999999998).
+    let freq_hz = args.freq_hz.unwrap_or_else(|| t.freq_hz());
     if args.json {
         let mut v = json!({
             "variant": t.variant.to_string(),
-            "freq_hz": t.freq_hz(),
+            "freq_hz": freq_hz,
             "omega": t.omega,
             "wbar": wbar,
             "g_v": t.g_v,
@@ -93,7 +95,7 @@ pub(crate) fn run(args: &TuneArgs) -> Result<String, CliError> {
     let fmt = super::fmt_num;
     let mut rows = vec![
         ("variant", t.variant.to_string(), ""),
-        ("freq_hz", fmt(t.freq_hz()), "Hz"),
+        ("freq_hz", fmt(freq_hz), "Hz"),
         ("omega", fmt(t.omega), "rad/s"),
         ("wbar", fmt(wbar), "-"),
     ];
