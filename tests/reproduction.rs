@@ -6,6 +6,9 @@
 
 use std::f64::consts::PI;
 
+mod common;
+
+use common::fitted_amplitude;
 use integrators::{integrator_by_name, History, IntegratorOptions, Output};
 use spectral::roots::Problem;
 use torsional_dr::coupled::{CoupledSystem, THETA_1};
@@ -13,19 +16,6 @@ use torsional_dr::simulation::{default_step, forced_coupled_system};
 use torsional_dr::stability::{abscissa, AbscissaMethod};
 use torsional_dr::tuning::{tune, Variant};
 use torsional_dr::Parameters;
-
-/// Least-squares amplitude of `a sin(w t) + b cos(w t) + c`.
-fn fitted_amplitude(samples: &[(f64, f64)], w: f64) -> f64 {
-    let mut m = nalgebra::Matrix3::<f64>::zeros();
-    let mut r = nalgebra::Vector3::<f64>::zeros();
-    for &(t, y) in samples {
-        let phi = nalgebra::Vector3::new((w * t).sin(), (w * t).cos(), 1.0);
-        m += phi * phi.transpose();
-        r += phi * y;
-    }
-    let c = m.lu().solve(&r).unwrap();
-    c[0].hypot(c[1])
-}
 
 struct Case {
     hz: f64,

@@ -4,6 +4,9 @@
 
 use std::f64::consts::PI;
 
+mod common;
+
+use common::fitted_amplitude;
 use integrators::{integrator_by_name, History, IntegratorOptions, Output};
 use num_complex::Complex64;
 use torsional_dr::coupled::{CoupledSystem, THETA_1};
@@ -52,19 +55,6 @@ fn extended_dr_cancels_the_primary_at_its_tuned_frequency() {
         let pc = CoupledSystem::new(p, pa).receptance(w);
         assert!((pc - passive_amp).abs() < 1e-12 * passive_amp);
     }
-}
-
-/// Least-squares amplitude of `a sin(w t) + b cos(w t) + c` over the samples.
-fn fitted_amplitude(samples: &[(f64, f64)], w: f64) -> f64 {
-    let mut m = nalgebra::Matrix3::<f64>::zeros();
-    let mut r = nalgebra::Vector3::<f64>::zeros();
-    for &(t, y) in samples {
-        let phi = nalgebra::Vector3::new((w * t).sin(), (w * t).cos(), 1.0);
-        m += phi * phi.transpose();
-        r += phi * y;
-    }
-    let c = m.lu().solve(&r).unwrap();
-    c[0].hypot(c[1])
 }
 
 #[test]
