@@ -45,6 +45,24 @@ pub enum ModelError {
     /// Both or neither of `freq_hz` and `wbar` were given.
     #[error("give exactly one of freq_hz and wbar")]
     FrequencyChoice,
+    /// A range whose lower end is not below its upper end (or not positive).
+    #[error("{field}: expected 0 < min < max (found min = {min}, max = {max})")]
+    InvalidRange {
+        /// The range's name.
+        field: String,
+        /// Its lower end.
+        min: f64,
+        /// Its upper end.
+        max: f64,
+    },
+    /// A sweep needs at least two points.
+    #[error("{field}: at least 2 points are needed (found {found})")]
+    TooFewPoints {
+        /// The count's name.
+        field: String,
+        /// The count given.
+        found: usize,
+    },
 }
 
 /// A problem file that cannot be read or is invalid; names the file and, where known, the field.
@@ -100,4 +118,12 @@ pub enum Error {
     /// An error of the spectral crate.
     #[error(transparent)]
     Spectral(#[from] spectral::SpectralError),
+    /// A one-dimensional solver (argmin) failed.
+    #[error("{context}: {message}")]
+    Solver {
+        /// What was being solved.
+        context: String,
+        /// The solver's message.
+        message: String,
+    },
 }

@@ -8,6 +8,7 @@
 //!   system for the `spectral` crate.
 //! - [`problem`]: TOML problem files.
 //! - [`stability`]: certified spectral abscissa by two independent methods.
+//! - [`sweep`]: stability sweeps over the tuned frequency, stable intervals with refined ends.
 //! - [`simulation`]: linear delay systems with harmonic forcing as `integrators::DdeSystem`.
 #![warn(missing_docs)]
 
@@ -18,6 +19,7 @@ pub mod params;
 pub mod problem;
 pub mod simulation;
 pub mod stability;
+pub mod sweep;
 pub mod tuning;
 
 pub use error::{Error, ModelError, ProblemError};

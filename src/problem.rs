@@ -362,6 +362,9 @@ fn model_error(field_prefix: &str, e: ModelError, invalid: &Invalid<'_>) -> Prob
             format!("{field_prefix}.branch")
         }
         ModelError::FrequencyChoice => format!("{field_prefix}.freq_hz"),
+        ModelError::InvalidRange { field, .. } | ModelError::TooFewPoints { field, .. } => {
+            format!("{field_prefix}.{field}")
+        }
     };
     invalid(field, e.to_string())
 }

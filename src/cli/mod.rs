@@ -5,6 +5,7 @@
 
 mod roots;
 mod show;
+mod sweep;
 mod tune;
 
 use std::process::ExitCode;
@@ -69,6 +70,9 @@ enum Command {
     Roots(roots::RootsArgs),
     /// The certified spectral abscissa (rightmost root) and stability.
     Abscissa(roots::AbscissaArgs),
+    /// The certified spectral abscissa over a range of tuned frequencies, and the stable
+    /// intervals with refined ends.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Runs the command line with the process arguments.
@@ -85,6 +89,7 @@ pub fn main() -> ExitCode {
         Command::Show(args) => show::run(&args),
         Command::Roots(args) => roots::run_roots(&args),
         Command::Abscissa(args) => roots::run_abscissa(&args),
+        Command::Sweep(args) => sweep::run(&args),
     };
     match result {
         Ok(output) => {
