@@ -4,6 +4,7 @@
 //! [`registry`] lists every figure by name; `figures` (the binary) draws all or some of them.
 #![warn(missing_docs)]
 
+pub mod contour;
 pub mod figs;
 pub mod plot;
 
@@ -46,11 +47,43 @@ pub struct Entry {
 
 /// Every figure, in drawing order.
 pub fn registry() -> Vec<Entry> {
-    vec![Entry {
-        name: "tuning",
-        about: "tuning laws against wbar: classical g, tau (branches 1-3); extended g_p, g_v, tau (alpha = 1)",
-        build: figs::tuning::build,
-    }]
+    vec![
+        Entry {
+            name: "fig3",
+            about: "Fig. 3: spectral abscissa vs wbar, classical (l = 2) and extended (alpha = 1, l = 2), stable bands",
+            build: figs::stability::fig3,
+        },
+        Entry {
+            name: "tuning",
+            about: "tuning laws against wbar: classical g, tau (branches 1-3); extended g_p, g_v, tau (alpha = 1)",
+            build: figs::tuning::build,
+        },
+        Entry {
+            name: "root_maps",
+            about: "QPmR roots and Re h = 0, Im h = 0 curves at wbar = 0.5, 1, 2.67 (extended and classical)",
+            build: figs::root_maps::build,
+        },
+        Entry {
+            name: "stability_chart",
+            about: "extended DR: spectral abscissa over (wbar, alpha) in [0.3, 3] x [0, 2]",
+            build: figs::stability::stability_chart,
+        },
+        Entry {
+            name: "alpha_opt",
+            about: "extended DR: alpha in [0, 2] minimising the abscissa at each wbar, against alpha = 1",
+            build: figs::stability::alpha_opt,
+        },
+        Entry {
+            name: "branches",
+            about: "spectral abscissa vs wbar on delay branches 1-3, classical and extended",
+            build: figs::stability::branches,
+        },
+        Entry {
+            name: "receptance",
+            about: "steady-state receptance of the primary, DR tuned at 15, 30, 80 Hz vs the passive absorber",
+            build: figs::receptance::build,
+        },
+    ]
 }
 
 /// The entries named in `only` (all when `None`), in registry order.

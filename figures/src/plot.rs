@@ -90,6 +90,68 @@ pub struct Band {
     pub color: usize,
 }
 
+/// Where the legend of a panel goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LegendPos {
+    /// Upper right corner (the default).
+    #[default]
+    UpperRight,
+    /// Upper left corner.
+    UpperLeft,
+    /// Lower right corner.
+    LowerRight,
+    /// Lower left corner.
+    LowerLeft,
+    /// Upper middle.
+    UpperMiddle,
+    /// Lower middle.
+    LowerMiddle,
+    /// No legend.
+    Hidden,
+}
+
+/// A heat map of cells `[x_edges[i], x_edges[i+1]] x [y_edges[j], y_edges[j+1]]` filled by a
+/// diverging colour scale (blue below 0, white at 0, red above), clipped to `range`, with a
+/// colour bar on the right of the panel. NaN cells are grey.
+#[derive(Debug, Clone, Default)]
+pub struct HeatMap {
+    /// Cell edges along x (`n + 1` for `n` columns).
+    pub x_edges: Vec<f64>,
+    /// Cell edges along y (`m + 1` for `m` rows).
+    pub y_edges: Vec<f64>,
+    /// `values[j][i]`: row `j` (y), column `i` (x).
+    pub values: Vec<Vec<f64>>,
+    /// What the colour means, with units (colour-bar label).
+    pub label: String,
+    /// Name of the y variable (for the CSV series names).
+    pub y_name: String,
+    /// Colour-scale limits; values outside take the end colours.
+    pub range: (f64, f64),
+}
+
+impl HeatMap {
+    /// The colour of `v`.
+    pub fn color_of(&self, v: f64) -> RGBColor {
+        diverging(v, self.range)
+    }
+}
+
+/// Blue (`lo`) - white (0) - red (`hi`); saturates outside `[lo, hi]`; grey for NaN.
+pub fn diverging(v: f64, (lo, hi): (f64, f64)) -> RGBColor {
+    if !v.is_finite() {
+        return RGBColor(170, 170, 170);
+    }
+    let blue = (33.0, 102.0, 172.0);
+    let red = (178.0, 24.0, 43.0);
+    let (t, end) = if v < 0.0 {
+        ((v / lo.min(-f64::MIN_POSITIVE)).clamp(0.0, 1.0), blue)
+    } else {
+        ((v / hi.max(f64::MIN_POSITIVE)).clamp(0.0, 1.0), red)
+    };
+    let mix = |a: f64| (255.0 + (a - 255.0) * t).round() as u8;
+    RGBColor(mix(end.0), mix(end.1), mix(end.2))
+}
+
 /// One set of axes.
 #[derive(Debug, Clone, Default)]
 pub struct Panel {
@@ -115,6 +177,13 @@ pub struct Panel {
     pub hline: Option<f64>,
     /// Lines of text written in the upper left corner.
     pub notes: Vec<String>,
+    /// Where the legend goes.
+    pub legend: LegendPos,
+    /// A heat map drawn under everything else, with a colour bar.
+    pub heatmap: Option<HeatMap>,
+    /// Draw the bands as strips along the bottom of the axes, one strip per colour (for bands of
+    /// several series that overlap), instead of full-height shading.
+    pub band_strips: bool,
 }
 
 /// A whole figure: a grid of panels.
@@ -172,6 +241,16 @@ impl Figure {
     pub fn csv(&self) -> String {
         let mut out = String::from("panel,series,x,y\n");
         for (p, panel) in self.panels.iter().enumerate() {
+            if let Some(h) = &panel.heatmap {
+                for (j, row) in h.values.iter().enumerate() {
+                    let yc = 0.5 * (h.y_edges[j] + h.y_edges[j + 1]);
+                    let label = format!("{} at {} = {yc}", h.label, h.y_name).replace(',', ";");
+                    for (i, &v) in row.iter().enumerate() {
+                        let xc = 0.5 * (h.x_edges[i] + h.x_edges[i + 1]);
+                        let _ = writeln!(out, "{p},{label},{xc:e},{v:e}");
+                    }
+                }
+            }
             for s in &panel.series {
                 let label = s.label.replace(',', ";");
                 for &(x, y) in &s.points {
@@ -207,6 +286,10 @@ fn transform(panel: &Panel, y: f64) -> f64 {
     if panel.y_log {
         if y > 0.0 {
             y.log10()
+        } else if y == 0.0 {
+            // An exact zero (e.g. a receptance notch) is drawn as far below the axes, so a line
+            // dives off the bottom instead of breaking.
+            f64::MIN_POSITIVE.log10()
         } else {
             f64::NAN
         }
@@ -237,6 +320,15 @@ fn draw_panel<DB: DrawingBackend>(
     panel: &Panel,
     area: &DrawingArea<DB, Shift>,
 ) -> Result<(), FigureError> {
+    let area = &match &panel.heatmap {
+        Some(h) => {
+            let w = area.dim_in_pixel().0;
+            let (main, bar) = area.split_horizontally(w.saturating_sub(130));
+            draw_colour_bar(h, &bar)?;
+            main
+        }
+        None => area.clone(),
+    };
     let (x0, x1) = panel
         .x_range
         .or_else(|| {
@@ -288,11 +380,43 @@ fn draw_panel<DB: DrawingBackend>(
         .draw()
         .map_err(render_error)?;
 
+    if let Some(h) = &panel.heatmap {
+        let mut cells = Vec::new();
+        for (j, row) in h.values.iter().enumerate() {
+            for (i, &v) in row.iter().enumerate() {
+                let (cx0, cx1) = (h.x_edges[i].max(x0), h.x_edges[i + 1].min(x1));
+                let (cy0, cy1) = (h.y_edges[j].max(y0), h.y_edges[j + 1].min(y1));
+                if cx0 < cx1 && cy0 < cy1 {
+                    cells.push(Rectangle::new(
+                        [(cx0, cy0), (cx1, cy1)],
+                        h.color_of(v).filled(),
+                    ));
+                }
+            }
+        }
+        chart.draw_series(cells).map_err(render_error)?;
+    }
+    let mut strip_colors: Vec<usize> = Vec::new();
     for band in &panel.bands {
-        let c = color(band.color).mix(0.18);
+        if !strip_colors.contains(&band.color) {
+            strip_colors.push(band.color);
+        }
+    }
+    for band in &panel.bands {
+        let (b0, b1) = if panel.band_strips {
+            let k = strip_colors
+                .iter()
+                .position(|&c| c == band.color)
+                .unwrap_or(0) as f64;
+            let h = 0.035 * (y1 - y0);
+            (y0 + k * h, y0 + (k + 1.0) * h)
+        } else {
+            (y0, y1)
+        };
+        let c = color(band.color).mix(if panel.band_strips { 0.7 } else { 0.18 });
         chart
             .draw_series(std::iter::once(Rectangle::new(
-                [(band.x0.max(x0), y0), (band.x1.min(x1), y1)],
+                [(band.x0.max(x0), b0), (band.x1.min(x1), b1)],
                 c.filled(),
             )))
             .map_err(render_error)?;
@@ -316,7 +440,8 @@ fn draw_panel<DB: DrawingBackend>(
                 c.stroke_width(1),
             ))
             .map_err(render_error)?;
-        let ty = y1 - (0.06 + 0.06 * i as f64) * (y1 - y0);
+        // Labels near the bottom (above the band strips), clear of the notes at the top.
+        let ty = y0 + (0.13 + 0.05 * i as f64) * (y1 - y0);
         chart
             .draw_series(std::iter::once(Text::new(
                 label.clone(),
@@ -337,7 +462,11 @@ fn draw_panel<DB: DrawingBackend>(
                 chart
                     .draw_series(
                         pts.iter()
-                            .filter(|p| p.1.is_finite())
+                            .filter(|p| {
+                                p.1.is_finite()
+                                    && (x0..=x1).contains(&p.0)
+                                    && (y0..=y1).contains(&p.1)
+                            })
                             .map(|&p| Circle::new(p, 3, c.filled())),
                     )
                     .map_err(render_error)?
@@ -346,8 +475,12 @@ fn draw_panel<DB: DrawingBackend>(
             }
             Style::Line | Style::Dashed => {
                 let mut first = true;
-                for run in pts.split(|p| !p.1.is_finite()).filter(|r| !r.is_empty()) {
-                    let clipped: Vec<(f64, f64)> = run.to_vec();
+                let runs: Vec<Vec<(f64, f64)>> = pts
+                    .split(|p| !p.1.is_finite() || !p.0.is_finite())
+                    .filter(|r| !r.is_empty())
+                    .flat_map(|r| clip_run(r, (x0, x1), (y0, y1)))
+                    .collect();
+                for clipped in runs {
                     let anno = if s.style == Style::Line {
                         chart
                             .draw_series(LineSeries::new(clipped, c.stroke_width(2)))
@@ -367,13 +500,20 @@ fn draw_panel<DB: DrawingBackend>(
             }
         }
     }
-    if panel.series.iter().any(|s| !s.label.is_empty()) {
+    if panel.legend != LegendPos::Hidden && panel.series.iter().any(|s| !s.label.is_empty()) {
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.4))
             .label_font(("sans-serif", 14).into_font())
-            .position(SeriesLabelPosition::UpperRight)
+            .position(match panel.legend {
+                LegendPos::UpperRight | LegendPos::Hidden => SeriesLabelPosition::UpperRight,
+                LegendPos::UpperLeft => SeriesLabelPosition::UpperLeft,
+                LegendPos::LowerRight => SeriesLabelPosition::LowerRight,
+                LegendPos::LowerLeft => SeriesLabelPosition::LowerLeft,
+                LegendPos::UpperMiddle => SeriesLabelPosition::UpperMiddle,
+                LegendPos::LowerMiddle => SeriesLabelPosition::LowerMiddle,
+            })
             .draw()
             .map_err(render_error)?;
     }
@@ -390,6 +530,108 @@ fn draw_panel<DB: DrawingBackend>(
             )))
             .map_err(render_error)?;
     }
+    Ok(())
+}
+
+/// The parts of the polyline `run` inside the rectangle `[x0, x1] x [y0, y1]` (Liang-Barsky
+/// on each segment), so that clipped data never spill out of the axes.
+pub fn clip_run(
+    run: &[(f64, f64)],
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Vec<Vec<(f64, f64)>> {
+    let inside = |p: (f64, f64)| p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1;
+    if run.len() == 1 {
+        return if inside(run[0]) {
+            vec![run.to_vec()]
+        } else {
+            vec![]
+        };
+    }
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut cur: Vec<(f64, f64)> = Vec::new();
+    for w in run.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let mut visible = true;
+        for (p, q) in [
+            (-dx, a.0 - x0),
+            (dx, x1 - a.0),
+            (-dy, a.1 - y0),
+            (dy, y1 - a.1),
+        ] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    visible = false;
+                    break;
+                }
+            } else {
+                let r = q / p;
+                if p < 0.0 {
+                    t0 = t0.max(r);
+                } else {
+                    t1 = t1.min(r);
+                }
+            }
+        }
+        if !visible || t0 > t1 {
+            if !cur.is_empty() {
+                out.push(std::mem::take(&mut cur));
+            }
+            continue;
+        }
+        let pa = (a.0 + t0 * dx, a.1 + t0 * dy);
+        let pb = (a.0 + t1 * dx, a.1 + t1 * dy);
+        if cur.last() != Some(&pa) {
+            if !cur.is_empty() {
+                out.push(std::mem::take(&mut cur));
+            }
+            cur.push(pa);
+        }
+        cur.push(pb);
+        if t1 < 1.0 {
+            out.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
+}
+
+fn draw_colour_bar<DB: DrawingBackend>(
+    h: &HeatMap,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), FigureError> {
+    let (lo, hi) = h.range;
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(52)
+        .margin_bottom(60)
+        .margin_right(8)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(render_error)?;
+    let y_formatter = |v: &f64| format_tick(*v);
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .disable_y_mesh()
+        .x_labels(0)
+        .y_desc(&h.label)
+        .label_style(("sans-serif", 14).into_font())
+        .axis_desc_style(("sans-serif", 15).into_font())
+        .y_label_formatter(&y_formatter)
+        .draw()
+        .map_err(render_error)?;
+    let n = 120;
+    chart
+        .draw_series((0..n).map(|k| {
+            let a = lo + (hi - lo) * k as f64 / n as f64;
+            let b = lo + (hi - lo) * (k + 1) as f64 / n as f64;
+            Rectangle::new([(0.0, a), (1.0, b)], h.color_of(0.5 * (a + b)).filled())
+        }))
+        .map_err(render_error)?;
     Ok(())
 }
 

@@ -1,3 +1,6 @@
 //! One module per figure; each `build()` computes its data through the root library.
 
+pub mod receptance;
+pub mod root_maps;
+pub mod stability;
 pub mod tuning;

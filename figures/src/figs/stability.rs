@@ -1,0 +1,388 @@
+//! Stability figures: Fig. 3 (spectral abscissa against `wbar`), the delay branches, the
+//! `(wbar, alpha)` stability chart and the abscissa-minimising `alpha`.
+
+use argmin::core::{CostFunction, Executor, State};
+use argmin::solver::brent::BrentOpt;
+use rayon::prelude::*;
+use torsional_dr::stability::AbscissaMethod;
+use torsional_dr::sweep::{abscissa_at, grid, sweep, sweep_with_options, Sweep, SweepOptions};
+use torsional_dr::{Parameters, Variant};
+
+use crate::contour::zero_contour;
+use crate::plot::{Band, Figure, HeatMap, LegendPos, Panel, Series};
+use crate::FigureError;
+
+/// The horizontal axis of every `wbar` plot.
+pub const WBAR_LABEL: &str = "normalised frequency wbar = w / sqrt(k_a/J_a)  [-]";
+/// The vertical axis of abscissa plots.
+pub const ABSCISSA_LABEL: &str = "spectral abscissa max Re s  [1/s]";
+
+const WBAR_MIN: f64 = 0.3;
+const WBAR_MAX: f64 = 3.0;
+
+fn compute_error(figure: &str, e: impl std::fmt::Display) -> FigureError {
+    FigureError::Compute {
+        figure: figure.into(),
+        message: e.to_string(),
+    }
+}
+
+fn curve(s: &Sweep) -> Vec<(f64, f64)> {
+    s.points
+        .iter()
+        .map(|p| (p.wbar, p.abscissa.unwrap_or(f64::NAN)))
+        .collect()
+}
+
+fn max_abscissa(s: &Sweep) -> f64 {
+    s.points
+        .iter()
+        .filter_map(|p| p.abscissa)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Fig. 3: classical (l = 2) and extended (alpha = 1, l = 2), 541 points in `[0.3, 3]`.
+pub fn fig3() -> Result<Figure, FigureError> {
+    let p = Parameters::TABLE_1;
+    let err = |e| compute_error("fig3", e);
+    let classical = sweep(&p, Variant::Classical, 1.0, 2, WBAR_MIN, WBAR_MAX, 541).map_err(err)?;
+    let extended = sweep(&p, Variant::Extended, 1.0, 2, WBAR_MIN, WBAR_MAX, 541).map_err(err)?;
+    let (y0, y1) = (-3.0, 3.0);
+    let mut notes = vec![
+        format!(
+            "y clipped to [{y0}, {y1}] 1/s: the classical abscissa reaches {:.1} 1/s at wbar = 3",
+            max_abscissa(&classical)
+        ),
+        "strips at the bottom: stable intervals (series colours)".to_string(),
+    ];
+    let mut bands = Vec::new();
+    for (s, color, name) in [(&classical, 0, "classical"), (&extended, 1, "extended")] {
+        for iv in &s.stable_intervals {
+            bands.push(Band {
+                x0: iv.lo.wbar,
+                x1: iv.hi.wbar,
+                color,
+            });
+            notes.push(format!(
+                "{name} stable for wbar in [{:.4}, {:.4}]{}",
+                iv.lo.wbar,
+                iv.hi.wbar,
+                if iv.lo.confirmed && iv.hi.confirmed {
+                    " (ends confirmed by spectral + QPmR)"
+                } else {
+                    " (range ends)"
+                }
+            ));
+        }
+    }
+    let panel = Panel {
+        title: "Spectral abscissa of the coupled system (strips at the bottom: stable intervals)"
+            .into(),
+        x_label: WBAR_LABEL.into(),
+        y_label: ABSCISSA_LABEL.into(),
+        x_range: Some((WBAR_MIN, WBAR_MAX)),
+        y_range: Some((y0, y1)),
+        series: vec![
+            Series::line("classical DR, l = 2", curve(&classical), 0),
+            Series::line("extended DR, alpha = 1, l = 2", curve(&extended), 1),
+        ],
+        bands,
+        vlines: vec![(0.8, "paper: 0.8".into()), (1.74, "paper: 1.74".into())],
+        hline: Some(0.0),
+        notes,
+        legend: LegendPos::UpperRight,
+        band_strips: true,
+        ..Panel::default()
+    };
+    Ok(Figure {
+        name: "fig3".into(),
+        title: "Fig. 3: spectral abscissa vs normalised frequency (Table 1)".into(),
+        grid: (1, 1),
+        panels: vec![panel],
+        size: (1200, 750),
+    })
+}
+
+/// Branches 1-3 of both variants.
+pub fn branches() -> Result<Figure, FigureError> {
+    let p = Parameters::TABLE_1;
+    let options = SweepOptions {
+        refine: false,
+        ..SweepOptions::default()
+    };
+    let mut panels = Vec::new();
+    for (variant, title) in [
+        (Variant::Classical, "(a) classical DR"),
+        (Variant::Extended, "(b) extended DR, alpha = 1"),
+    ] {
+        let mut series = Vec::new();
+        let mut top = f64::NEG_INFINITY;
+        for l in 1..=3u32 {
+            let s = sweep_with_options(&p, variant, 1.0, l, WBAR_MIN, WBAR_MAX, 271, &options)
+                .map_err(|e| compute_error("branches", e))?;
+            top = top.max(max_abscissa(&s));
+            series.push(Series::line(
+                format!("branch l = {l}"),
+                curve(&s),
+                l as usize + 1,
+            ));
+        }
+        let mut notes = vec![format!(
+            "y clipped to [-3, 5] 1/s (largest abscissa {top:.1} 1/s)"
+        )];
+        if variant == Variant::Classical {
+            notes.push("branch 1 has tau < 0 above wbar = 1: it does not exist there".into());
+        } else {
+            notes.push("branch 1: tau = 0 (no delay)".into());
+        }
+        panels.push(Panel {
+            title: title.into(),
+            x_label: WBAR_LABEL.into(),
+            y_label: ABSCISSA_LABEL.into(),
+            x_range: Some((WBAR_MIN, WBAR_MAX)),
+            y_range: Some((-3.0, 5.0)),
+            series,
+            hline: Some(0.0),
+            notes,
+            legend: LegendPos::LowerRight,
+            ..Panel::default()
+        });
+    }
+    Ok(Figure {
+        name: "branches".into(),
+        title: "Spectral abscissa on delay branches 1-3".into(),
+        grid: (1, 2),
+        panels,
+        size: (1500, 650),
+    })
+}
+
+/// Cell edges of `n` cells on `[a, b]`.
+fn edges(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..=n).map(|i| a + (b - a) * i as f64 / n as f64).collect()
+}
+
+/// The extended DR over `(wbar, alpha)` in `[0.3, 3] x [0, 2]`, 60 x 40 cells.
+pub fn stability_chart() -> Result<Figure, FigureError> {
+    let p = Parameters::TABLE_1;
+    let (nx, ny) = (60, 40);
+    let x_edges = edges(WBAR_MIN, WBAR_MAX, nx);
+    let y_edges = edges(0.0, 2.0, ny);
+    let xc: Vec<f64> = x_edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let yc: Vec<f64> = y_edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let options = SweepOptions {
+        refine: false,
+        ..SweepOptions::default()
+    };
+    // One sweep per alpha row over the cell centres.
+    let rows: Vec<Vec<f64>> = yc
+        .par_iter()
+        .map(|&alpha| {
+            let s = sweep_with_options(
+                &p,
+                Variant::Extended,
+                alpha,
+                2,
+                xc[0],
+                xc[nx - 1],
+                nx,
+                &SweepOptions {
+                    chunk_size: nx,
+                    ..options
+                },
+            )?;
+            Ok(s.points
+                .iter()
+                .map(|q| {
+                    if q.certified {
+                        q.abscissa.unwrap_or(f64::NAN)
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect())
+        })
+        .collect::<Result<_, torsional_dr::Error>>()
+        .map_err(|e| compute_error("stability_chart", e))?;
+    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+    let boundary = zero_contour(&xc, &yc, &flat);
+    let (lo, hi) = (-2.0, 2.0);
+    let amax = flat.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let amin = flat.iter().copied().fold(f64::INFINITY, f64::min);
+    let uncertified = flat.iter().filter(|v| v.is_nan()).count();
+    let alpha1: Vec<(f64, f64)> = vec![(WBAR_MIN, 1.0), (WBAR_MAX, 1.0)];
+    let panel = Panel {
+        title: "Extended DR (l = 2): spectral abscissa; red = unstable, blue = stable".into(),
+        x_label: WBAR_LABEL.into(),
+        y_label: "tuning parameter alpha  [-]".into(),
+        x_range: Some((WBAR_MIN, WBAR_MAX)),
+        y_range: Some((0.0, 2.0)),
+        series: vec![
+            Series::line("stability boundary (abscissa = 0)", boundary, 6),
+            Series::dashed("alpha = 1 (the paper's choice)", alpha1, 4),
+        ],
+        notes: vec![format!(
+            "colour clipped to [{lo}, {hi}] 1/s (data {amin:.2} .. {amax:.1}); {uncertified} uncertified cells (grey)"
+        )],
+        legend: LegendPos::LowerRight,
+        heatmap: Some(HeatMap {
+            x_edges,
+            y_edges,
+            values: rows,
+            label: "spectral abscissa [1/s]".into(),
+            y_name: "alpha".into(),
+            range: (lo, hi),
+        }),
+        ..Panel::default()
+    };
+    Ok(Figure {
+        name: "stability_chart".into(),
+        title: "Stability chart of the extended DR over (wbar, alpha), 60 x 40 cells".into(),
+        grid: (1, 1),
+        panels: vec![panel],
+        size: (1200, 800),
+    })
+}
+
+/// The abscissa of the extended DR (l = 2) as a function of `alpha` at fixed `wbar`.
+struct AlphaCost {
+    params: Parameters,
+    wbar: f64,
+}
+
+impl AlphaCost {
+    fn eval(&self, alpha: f64) -> Result<f64, torsional_dr::Error> {
+        match abscissa_at(
+            &self.params,
+            Variant::Extended,
+            alpha,
+            2,
+            self.wbar,
+            AbscissaMethod::Spectral,
+            &[],
+        )? {
+            Ok(a) if a.certified => Ok(a.abscissa),
+            Ok(a) => Err(torsional_dr::Error::Solver {
+                context: format!("alpha = {alpha}, wbar = {}", self.wbar),
+                message: format!("uncertified abscissa {}", a.abscissa),
+            }),
+            Err(tau) => Err(torsional_dr::Error::Solver {
+                context: format!("alpha = {alpha}, wbar = {}", self.wbar),
+                message: format!("branch 2 does not exist (tau = {tau})"),
+            }),
+        }
+    }
+}
+
+impl CostFunction for AlphaCost {
+    type Param = f64;
+    type Output = f64;
+    fn cost(&self, alpha: &f64) -> Result<f64, argmin::core::Error> {
+        self.eval(*alpha)
+            .map_err(|e| argmin::core::Error::msg(e.to_string()))
+    }
+}
+
+/// The minimiser of the abscissa over `alpha in [0, 2]` at `wbar`: a 21-point scan, then Brent
+/// on the bracket around the best scan point. Returns `(alpha*, abscissa(alpha*))`.
+pub fn optimal_alpha(params: &Parameters, wbar: f64) -> Result<(f64, f64), FigureError> {
+    let err = |e| compute_error("alpha_opt", e);
+    let cost = AlphaCost {
+        params: *params,
+        wbar,
+    };
+    let scan: Vec<(f64, f64)> = (0..=20)
+        .map(|k| {
+            let a = 0.1 * k as f64;
+            cost.eval(a).map(|v| (a, v))
+        })
+        .collect::<Result<_, _>>()
+        .map_err(err)?;
+    let (k, best) = scan
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1 .1.total_cmp(&b.1 .1))
+        .map(|(k, v)| (k, *v))
+        .expect("21 scan points");
+    let lo = scan[k.saturating_sub(1)].0;
+    let hi = scan[(k + 1).min(scan.len() - 1)].0;
+    let solver = BrentOpt::new(lo, hi).set_tolerance(1e-8, 1e-10);
+    let res = Executor::new(cost, solver)
+        .configure(|s| s.max_iters(100))
+        .run()
+        .map_err(|e| compute_error("alpha_opt", e))?;
+    let a = res.state().get_best_param().copied().unwrap_or(best.0);
+    let v = res.state().get_best_cost();
+    Ok(if v < best.1 { (a, v) } else { best })
+}
+
+/// `alpha*` minimising the extended DR's abscissa at each `wbar`, and the abscissa it gives
+/// against `alpha = 1`.
+pub fn alpha_opt() -> Result<Figure, FigureError> {
+    let p = Parameters::TABLE_1;
+    let wbars = grid(WBAR_MIN, WBAR_MAX, 91);
+    let opt: Vec<(f64, f64)> = wbars
+        .par_iter()
+        .map(|&w| optimal_alpha(&p, w))
+        .collect::<Result<_, _>>()?;
+    let at_one = sweep_with_options(
+        &p,
+        Variant::Extended,
+        1.0,
+        2,
+        WBAR_MIN,
+        WBAR_MAX,
+        91,
+        &SweepOptions {
+            refine: false,
+            ..SweepOptions::default()
+        },
+    )
+    .map_err(|e| compute_error("alpha_opt", e))?;
+    let alpha_curve: Vec<(f64, f64)> = wbars.iter().zip(&opt).map(|(&w, o)| (w, o.0)).collect();
+    let opt_curve: Vec<(f64, f64)> = wbars.iter().zip(&opt).map(|(&w, o)| (w, o.1)).collect();
+    let better = opt
+        .iter()
+        .zip(&at_one.points)
+        .filter(|(o, q)| q.abscissa.is_some_and(|a| o.1 < a - 1e-9))
+        .count();
+    Ok(Figure {
+        name: "alpha_opt".into(),
+        title: "Extended DR (l = 2): the alpha in [0, 2] minimising the spectral abscissa".into(),
+        grid: (1, 2),
+        panels: vec![
+            Panel {
+                title: "(a) optimal alpha (21-point scan + Brent)".into(),
+                x_label: WBAR_LABEL.into(),
+                y_label: "alpha*  [-]".into(),
+                x_range: Some((WBAR_MIN, WBAR_MAX)),
+                y_range: Some((0.0, 2.0)),
+                series: vec![Series::line(
+                    "alpha* (argmin of the abscissa)",
+                    alpha_curve,
+                    2,
+                )],
+                hline: Some(1.0),
+                legend: LegendPos::LowerRight,
+                ..Panel::default()
+            },
+            Panel {
+                title: "(b) spectral abscissa at alpha* and at alpha = 1".into(),
+                x_label: WBAR_LABEL.into(),
+                y_label: ABSCISSA_LABEL.into(),
+                x_range: Some((WBAR_MIN, WBAR_MAX)),
+                series: vec![
+                    Series::line("alpha = alpha*", opt_curve, 2),
+                    Series::dashed("alpha = 1", curve(&at_one), 1),
+                ],
+                notes: vec![format!(
+                    "alpha* lowers the abscissa at {better} of {} points",
+                    wbars.len()
+                )],
+                legend: LegendPos::LowerLeft,
+                ..Panel::default()
+            },
+        ],
+        size: (1500, 650),
+    })
+}
