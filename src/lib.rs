@@ -9,6 +9,7 @@
 //! - [`driveline`]: a vehicle driveline with the extended DR on its output shaft (Figs. 7-8).
 //! - [`problem`]: TOML problem files.
 //! - [`stability`]: certified spectral abscissa by two independent methods.
+//! - [`sweep`]: stability sweeps over the tuned frequency, stable intervals with refined ends.
 //! - [`simulation`]: linear delay systems with harmonic forcing as `integrators::DdeSystem`.
 #![warn(missing_docs)]
 
@@ -20,6 +21,7 @@ pub mod params;
 pub mod problem;
 pub mod simulation;
 pub mod stability;
+pub mod sweep;
 pub mod tuning;
 
 pub use error::{Error, ModelError, ProblemError};

@@ -55,12 +55,12 @@ fn run(out: &std::path::Path, only: Option<&[String]>) -> Result<(), FigureError
         let fig = (e.build)()?;
         fig.write(out)?;
         println!(
-            "{:<12} {:>8.3} s  {}",
+            "{:<16} {:>8.3} s  {}",
             e.name,
             t.elapsed().as_secs_f64(),
             out.join(format!("{}.png", e.name)).display()
         );
     }
-    println!("all figures  {:>8.3} s", start.elapsed().as_secs_f64());
+    println!("{:<16} {:>8.3} s", "all figures", start.elapsed().as_secs_f64());
     Ok(())
 }

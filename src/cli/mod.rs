@@ -6,6 +6,7 @@
 mod roots;
 mod show;
 mod simulate;
+mod sweep;
 mod tune;
 
 use std::process::ExitCode;
@@ -72,6 +73,9 @@ enum Command {
     Abscissa(roots::AbscissaArgs),
     /// Integrate a linear system or a forced resonator (CSV with --csv).
     Simulate(simulate::SimulateArgs),
+    /// The certified spectral abscissa over a range of tuned frequencies, and the stable
+    /// intervals with refined ends.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Runs the command line with the process arguments.
@@ -89,6 +93,7 @@ pub fn main() -> ExitCode {
         Command::Roots(args) => roots::run_roots(&args),
         Command::Abscissa(args) => roots::run_abscissa(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
     };
     match result {
         Ok(output) => {

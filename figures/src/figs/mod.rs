@@ -2,4 +2,7 @@
 
 pub mod driveline;
 pub mod primary_response;
+pub mod receptance;
+pub mod root_maps;
+pub mod stability;
 pub mod tuning;
