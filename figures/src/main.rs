@@ -1,6 +1,9 @@
 //! `figures`: regenerates every figure (or those given with `--only`) into `--out`.
+//!
+//! A full run into the default folder also refreshes the PNGs of the paper's figures shown by
+//! the README (`docs/figures/fig3.png` ... `fig8.png`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -26,14 +29,15 @@ fn main() -> ExitCode {
     let args = Args::parse();
     if args.list {
         for e in figures::registry() {
-            println!("{:<12} {}", e.name, e.about);
+            println!("{:<16} {}", e.name, e.about);
         }
         return ExitCode::SUCCESS;
     }
-    let out = args
-        .out
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("out"));
-    match run(&out, args.only.as_deref()) {
+    let figures_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let readme_copies = (args.out.is_none() && args.only.is_none())
+        .then(|| figures_dir.join("..").join("docs").join("figures"));
+    let out = args.out.unwrap_or_else(|| figures_dir.join("out"));
+    match run(&out, args.only.as_deref(), readme_copies.as_deref()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e @ FigureError::UnknownFigure(..)) => {
             eprintln!("error: {e}");
@@ -46,7 +50,14 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(out: &std::path::Path, only: Option<&[String]>) -> Result<(), FigureError> {
+/// The paper's figures, whose PNGs the README shows.
+const PAPER_FIGURES: [&str; 6] = ["fig3", "fig4", "fig5", "fig6", "fig7", "fig8"];
+
+fn run(
+    out: &Path,
+    only: Option<&[String]>,
+    readme_copies: Option<&Path>,
+) -> Result<(), FigureError> {
     let entries = select(only)?;
     plot::register_font()?;
     let start = Instant::now();
@@ -61,6 +72,23 @@ fn run(out: &std::path::Path, only: Option<&[String]>) -> Result<(), FigureError
             out.join(format!("{}.png", e.name)).display()
         );
     }
-    println!("{:<16} {:>8.3} s", "all figures", start.elapsed().as_secs_f64());
+    println!(
+        "{:<16} {:>8.3} s",
+        "all figures",
+        start.elapsed().as_secs_f64()
+    );
+    if let Some(dir) = readme_copies {
+        std::fs::create_dir_all(dir).map_err(|e| FigureError::Io(dir.display().to_string(), e))?;
+        for name in PAPER_FIGURES {
+            let from = out.join(format!("{name}.png"));
+            let to = dir.join(format!("{name}.png"));
+            std::fs::copy(&from, &to).map_err(|e| FigureError::Io(to.display().to_string(), e))?;
+        }
+        println!(
+            "README copies of {} in {}",
+            PAPER_FIGURES.join(", "),
+            dir.display()
+        );
+    }
     Ok(())
 }
