@@ -108,6 +108,11 @@ pub fn registry() -> Vec<Entry> {
             about: "steady-state receptance of the primary, DR tuned at 15, 30, 80 Hz vs the passive absorber",
             build: figs::receptance::build,
         },
+        Entry {
+            name: "convergence",
+            about: "collocation error of the rightmost root against N; RK4-Hermite error against the step",
+            build: figs::convergence::build,
+        },
     ]
 }
 
