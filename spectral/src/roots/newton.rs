@@ -12,10 +12,13 @@
 //! [`NewtonOptions::step_tolerance`]) to a point whose relative residual
 //! `|h| / sum_j |p_j| |e^{-s tau_j}|` is below [`NewtonOptions::residual_tolerance`].
 //!
-//! For a linear system one could instead iterate on `det M(s)` with `h'/h = tr(M^{-1} M')`
-//! (Jacobi's formula); here `h` is the exact expansion of `det M` (see
+//! For a linear system the finders iterate on `h`, the exact expansion of `det M` (see
 //! [`crate::LinearDelaySystem::characteristic_quasi_polynomial`]), which is cheaper for the small
-//! systems of interest and has the same roots.
+//! systems of interest and has the same roots. [`newton_on_matrix`] iterates on `M(s)` itself
+//! instead, with Jacobi's formula `(det M)'/det M = tr(M^{-1} M')`, one LU decomposition per
+//! step and no expansion: an independent check of the expansion, and the way to refine roots of
+//! systems too large to expand. Its residual is `sigma_min(M(s))` relative to the size of the
+//! terms of `M(s)`.
 
 use std::time::Instant;
 
@@ -176,6 +179,71 @@ pub fn newton(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) ->
         }),
         iterations,
         evaluations,
+    }
+}
+
+/// Newton's method on the characteristic matrix, `s <- s - 1 / tr(M(s)^{-1} M'(s))` (Jacobi's
+/// formula for `det M / (det M)'`), from `guess`; quadratically convergent at a simple root.
+///
+/// The root's residual is `sigma_min(M(s))` relative to the size of the terms of `M(s)`,
+/// `|s| sqrt(n) + ||A0||_F + sum_k ||A_k||_F |e^{-s tau_k}|` (zero at an exact root); a start is
+/// accepted when the step falls below [`NewtonOptions::step_tolerance`] and the residual below
+/// [`NewtonOptions::residual_tolerance`]. Multiplicity is not estimated here (reported as 1):
+/// use [`newton`] on the expansion for multiple roots.
+pub fn newton_on_matrix(
+    system: &crate::LinearDelaySystem,
+    guess: Complex64,
+    options: &NewtonOptions,
+) -> NewtonOutcome {
+    let mut s = guess;
+    let mut iterations = 0u64;
+    let mut converged = false;
+    for _ in 0..options.max_iterations {
+        iterations += 1;
+        let lu = system.characteristic_matrix(s).lu();
+        let Some(x) = lu.solve(&system.characteristic_matrix_derivative(s)) else {
+            converged = true; // M(s) exactly singular: s is a root
+            break;
+        };
+        let trace = x.trace();
+        if trace == Complex64::new(0.0, 0.0) || !trace.is_finite() {
+            break;
+        }
+        let step = trace.inv();
+        s -= step;
+        if !s.is_finite() {
+            break;
+        }
+        if step.norm() <= options.step_tolerance * (1.0 + s.norm()) {
+            converged = true;
+            break;
+        }
+    }
+    let singular_values = system
+        .characteristic_matrix(s)
+        .svd(false, false)
+        .singular_values;
+    let smallest = singular_values
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    // The size of the terms of M(s) = sI - A0 - sum A_k e^{-s tau_k}, in Frobenius norm.
+    let scale = s.norm() * (system.dim() as f64).sqrt()
+        + system.a0().norm()
+        + system
+            .delayed()
+            .iter()
+            .map(|t| t.matrix.norm() * (-s.re * t.tau).exp())
+            .sum::<f64>();
+    let residual = smallest / scale.max(f64::MIN_POSITIVE);
+    NewtonOutcome {
+        root: (converged && residual <= options.residual_tolerance).then_some(Root {
+            value: s,
+            residual,
+            multiplicity: 1,
+        }),
+        iterations,
+        evaluations: iterations + 1,
     }
 }
 
