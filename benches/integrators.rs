@@ -88,18 +88,25 @@ fn bench(c: &mut Criterion) {
     let (dde, tau) = problem();
     let history = History::constant(vec![0.0; 4]);
 
-    let rtol = [1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12]
-        .into_iter()
-        .find(|&r| {
-            let tr = simulate(&dde, "method-of-steps", &history, 2.0, &mos_options(r)).unwrap();
-            let e = error(tr.final_state());
-            println!(
-                "method-of-steps rtol {r:e} (atol rtol/100): error {e:.3e}, {:?}",
-                tr.counts()
-            );
-            e <= TARGET
-        })
-        .expect("no rtol of the ladder reaches the target");
+    let ladder = [
+        1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12,
+    ];
+    let pick = |method: &str| {
+        ladder
+            .into_iter()
+            .find(|&r| {
+                let tr = simulate(&dde, method, &history, 2.0, &mos_options(r)).unwrap();
+                let e = error(tr.final_state());
+                println!(
+                    "{method} rtol {r:e} (atol rtol/100): error {e:.3e}, {:?}",
+                    tr.counts()
+                );
+                e <= TARGET
+            })
+            .expect("no rtol of the ladder reaches the target")
+    };
+    let rtol = pick("method-of-steps");
+    let rtol853 = pick("method-of-steps-dop853");
     let m = [200usize, 300, 400, 500, 600, 700, 800, 1000, 1200, 1500]
         .into_iter()
         .find(|&m| {
@@ -119,6 +126,10 @@ fn bench(c: &mut Criterion) {
     g.bench_function(format!("method-of-steps rtol={rtol:e}"), |b| {
         let o = mos_options(rtol);
         b.iter(|| simulate(black_box(&dde), "method-of-steps", &history, 2.0, &o).unwrap())
+    });
+    g.bench_function(format!("method-of-steps-dop853 rtol={rtol853:e}"), |b| {
+        let o = mos_options(rtol853);
+        b.iter(|| simulate(black_box(&dde), "method-of-steps-dop853", &history, 2.0, &o).unwrap())
     });
     g.bench_function(format!("rk4-hermite h=tau/{m}"), |b| {
         let o = rk4_options(tau, m);

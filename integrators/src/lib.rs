@@ -10,7 +10,10 @@
 //!     history, order 4, four right-hand side evaluations per step;
 //!   - [`MethodOfSteps`] (`"method-of-steps"`): Dormand-Prince 5(4) with its continuous
 //!     extension, stepping exactly onto the propagated breakpoints, adaptive under `rtol`/`atol`,
-//!     order 5, six evaluations per accepted step (FSAL).
+//!     order 5, six evaluations per accepted step (FSAL);
+//!   - [`MethodOfStepsDop853`] (`"method-of-steps-dop853"`): the same method of steps with
+//!     Dormand-Prince 8(5,3) ("DOP853") and its 7th-order continuous extension, order 8,
+//!     fifteen evaluations per accepted step.
 //! - [`Trajectory`]: samples with derivatives, Hermite interpolation, [`Counts`], CSV export.
 //!
 //! # Smoothness and breakpoints
@@ -41,12 +44,14 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod dop853;
 pub mod error;
 pub mod history;
 pub mod method_of_steps;
 pub mod rk4_hermite;
 pub mod trajectory;
 
+pub use dop853::MethodOfStepsDop853;
 pub use error::IntegratorError;
 pub use history::{History, HistoryFn};
 pub use method_of_steps::MethodOfSteps;
@@ -144,7 +149,7 @@ pub trait DdeIntegrator: Send + Sync {
 }
 
 /// The names accepted by [`integrator_by_name`].
-pub const INTEGRATOR_NAMES: &[&str] = &["rk4-hermite", "method-of-steps"];
+pub const INTEGRATOR_NAMES: &[&str] = &["rk4-hermite", "method-of-steps", "method-of-steps-dop853"];
 
 /// The integrator called `name` (one of [`INTEGRATOR_NAMES`]).
 ///
@@ -154,6 +159,7 @@ pub fn integrator_by_name(name: &str) -> Result<Box<dyn DdeIntegrator>, Integrat
     match name {
         "rk4-hermite" => Ok(Box::new(Rk4Hermite)),
         "method-of-steps" => Ok(Box::new(MethodOfSteps)),
+        "method-of-steps-dop853" => Ok(Box::new(MethodOfStepsDop853)),
         _ => Err(IntegratorError::UnknownIntegrator {
             name: name.to_string(),
             known: INTEGRATOR_NAMES.join(", "),

@@ -40,57 +40,125 @@ use crate::{
 #[derive(Debug, Clone, Copy, Default)]
 pub struct MethodOfSteps;
 
-const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
-const A: [[f64; 6]; 7] = [
-    [0.0; 6],
-    [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
-    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
-    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [
-        19372.0 / 6561.0,
-        -25360.0 / 2187.0,
-        64448.0 / 6561.0,
-        -212.0 / 729.0,
+/// An explicit Runge-Kutta pair with a continuous extension, as the step engine of the method of
+/// steps uses it.
+///
+/// Stage `s` is `k_s = f(t + c_s h, x + h sum_{j<s} a_{sj} k_j)`. Stage `STAGES - 1` is the
+/// first-same-as-last stage `f(t + h, x_new)` with `x_new = x + h sum_j a_{STAGES-1, j} k_j`;
+/// stages `STAGES .. STAGES + EXTRA` are evaluated after acceptance for the continuous extension
+/// only. The continuous extension has `NCOEF` coefficients per component,
+/// `r_1 = x`, `r_2 = x_new - x`, `r_3 = h k_1 - r_2`, `r_4 = r_2 - h k_{FSAL} - r_3`,
+/// `r_m = h sum_j d_{m-5, j} k_j` for `m >= 5`, evaluated in the alternating Horner form
+/// `r_1 + theta (r_2 + (1 - theta) (r_3 + theta (r_4 + (1 - theta) (r_5 + ...))))`
+/// (the form of Hairer's `DOPRI5` and `DOP853` codes).
+pub(crate) trait Pair {
+    /// The order of the propagated solution.
+    const ORDER: u32;
+    /// Stages of a step, the first-same-as-last one included.
+    const STAGES: usize;
+    /// Stages evaluated after acceptance for the continuous extension.
+    const EXTRA: usize;
+    /// Coefficients of the continuous extension per component.
+    const NCOEF: usize;
+    /// Nodes `c_s`, `STAGES + EXTRA` of them.
+    const C: &'static [f64];
+    /// Rows `a_{s, 0..s}`; row `STAGES - 1` holds the weights of `x_new`.
+    const A: &'static [&'static [f64]];
+    /// Rows of the weights of `r_5 ..` over all `STAGES + EXTRA` stages.
+    const D: &'static [&'static [f64]];
+    /// Step-size controller: `fac = err^EXPO1 / err_old^BETA`, `h_new = h * clamp(SAFE / fac,
+    /// FAC_MIN, FAC_MAX)`.
+    const EXPO1: f64;
+    /// See [`Pair::EXPO1`].
+    const BETA: f64;
+    /// See [`Pair::EXPO1`].
+    const SAFE: f64;
+    /// See [`Pair::EXPO1`].
+    const FAC_MIN: f64;
+    /// See [`Pair::EXPO1`].
+    const FAC_MAX: f64;
+    /// Breakpoints up to at least this order are stepped onto.
+    const MIN_BREAKPOINT_ORDER: usize;
+    /// The scaled error norm of a step from the stages `k` (`STAGES * dim` values, stage-major).
+    fn error_norm(k: &[f64], dim: usize, h: f64, scale: &[f64]) -> f64;
+}
+
+/// Dormand-Prince 5(4) (Dormand & Prince 1980) with the continuous extension of `DOPRI5`.
+pub(crate) struct Dp54;
+
+impl Pair for Dp54 {
+    const ORDER: u32 = 5;
+    const STAGES: usize = 7;
+    const EXTRA: usize = 0;
+    const NCOEF: usize = 5;
+    const C: &'static [f64] = &[0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+    const A: &'static [&'static [f64]] = &[
+        &[],
+        &[0.2],
+        &[3.0 / 40.0, 9.0 / 40.0],
+        &[44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0],
+        &[
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+        ],
+        &[
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+        ],
+        &[
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+        ],
+    ];
+    const D: &'static [&'static [f64]] = &[&[
+        -12715105075.0 / 11282082432.0,
         0.0,
-        0.0,
-    ],
-    [
-        9017.0 / 3168.0,
-        -355.0 / 33.0,
-        46732.0 / 5247.0,
-        49.0 / 176.0,
-        -5103.0 / 18656.0,
-        0.0,
-    ],
-    [
-        35.0 / 384.0,
-        0.0,
-        500.0 / 1113.0,
-        125.0 / 192.0,
-        -2187.0 / 6784.0,
-        11.0 / 84.0,
-    ],
-];
-/// Error coefficients `b - b_hat` for k1..k7.
-const E: [f64; 7] = [
-    71.0 / 57600.0,
-    0.0,
-    -71.0 / 16695.0,
-    71.0 / 1920.0,
-    -17253.0 / 339200.0,
-    22.0 / 525.0,
-    -1.0 / 40.0,
-];
-/// Dense output coefficients for k1..k7.
-const D: [f64; 7] = [
-    -12715105075.0 / 11282082432.0,
-    0.0,
-    87487479700.0 / 32700410799.0,
-    -10690763975.0 / 1880347072.0,
-    701980252875.0 / 199316789632.0,
-    -1453857185.0 / 822651844.0,
-    69997945.0 / 29380423.0,
-];
+        87487479700.0 / 32700410799.0,
+        -10690763975.0 / 1880347072.0,
+        701980252875.0 / 199316789632.0,
+        -1453857185.0 / 822651844.0,
+        69997945.0 / 29380423.0,
+    ]];
+    const EXPO1: f64 = 0.2 - 0.75 * 0.04;
+    const BETA: f64 = 0.04;
+    const SAFE: f64 = 0.9;
+    const FAC_MIN: f64 = 0.2;
+    const FAC_MAX: f64 = 10.0;
+    const MIN_BREAKPOINT_ORDER: usize = 0;
+
+    #[inline]
+    fn error_norm(k: &[f64], dim: usize, h: f64, scale: &[f64]) -> f64 {
+        /// Error coefficients `b - b_hat` for k1..k7.
+        const E: [f64; 7] = [
+            71.0 / 57600.0,
+            0.0,
+            -71.0 / 16695.0,
+            71.0 / 1920.0,
+            -17253.0 / 339200.0,
+            22.0 / 525.0,
+            -1.0 / 40.0,
+        ];
+        let mut sum = 0.0;
+        for (i, s) in scale.iter().enumerate().take(dim) {
+            let mut acc = 0.0;
+            for (j, e) in E.iter().enumerate() {
+                acc += e * k[j * dim + i];
+            }
+            let v = h * acc / s;
+            sum += v * v;
+        }
+        (sum / dim as f64).sqrt()
+    }
+}
 
 /// The breakpoints `t0 + sum m_k tau_k` in `(t0, t_end)`, merged, followed by `t_end`.
 pub fn breakpoints(t0: f64, t_end: f64, delays: &[f64], order: usize) -> Vec<f64> {
@@ -133,12 +201,57 @@ pub fn breakpoints(t0: f64, t_end: f64, delays: &[f64], order: usize) -> Vec<f64
 /// does not allocate once warmed up).
 struct Dense {
     dim: usize,
-    /// `(t_start, h)` of each stored step.
-    steps: Vec<(f64, f64)>,
-    /// `r1..r5` of each step, `5 dim` values per step.
+    /// Coefficients per component and step.
+    ncoef: usize,
+    /// `(t_start, t_start + h, 1 / h)` of each stored step.
+    steps: Vec<(f64, f64, f64)>,
+    /// `r_1 .. r_ncoef` of each step, `ncoef dim` values per step (coefficient-major).
     coef: Vec<f64>,
     /// First live step.
     start: usize,
+}
+
+/// `sum_m r_m` in the alternating Horner form of [`Pair`], for each of the `dim` components.
+#[inline(always)]
+fn alternating_horner(r: &[f64], ncoef: usize, dim: usize, theta: f64, out: &mut [f64]) {
+    let th1 = 1.0 - theta;
+    let r = &r[..ncoef * dim];
+    for (j, o) in out.iter_mut().enumerate().take(dim) {
+        let mut v = r[(ncoef - 1) * dim + j];
+        for m in (0..ncoef - 1).rev() {
+            let f = if m % 2 == 0 { theta } else { th1 };
+            v = r[m * dim + j] + f * v;
+        }
+        *o = v;
+    }
+}
+
+/// Value and time-derivative of the continuous extension `r` at `theta` on a step of length `h`.
+fn dense_point(
+    r: &[f64],
+    ncoef: usize,
+    dim: usize,
+    h: f64,
+    theta: f64,
+    x: &mut [f64],
+    dx: &mut [f64],
+) {
+    let th1 = 1.0 - theta;
+    for j in 0..dim {
+        let mut v = r[(ncoef - 1) * dim + j];
+        let mut dv = 0.0;
+        for m in (0..ncoef - 1).rev() {
+            let (f, df) = if m % 2 == 0 {
+                (theta, 1.0)
+            } else {
+                (th1, -1.0)
+            };
+            dv = df * v + f * dv;
+            v = r[m * dim + j] + f * v;
+        }
+        x[j] = v;
+        dx[j] = dv / h;
+    }
 }
 
 impl Dense {
@@ -147,94 +260,86 @@ impl Dense {
     }
 
     fn push(&mut self, t: f64, h: f64, r: &[f64]) {
-        self.steps.push((t, h));
+        self.steps.push((t, t + h, 1.0 / h));
         self.coef.extend_from_slice(r);
     }
 
-    /// `x(s)` for `s` inside the stored steps (clamped to them).
-    #[inline]
-    fn eval(&self, s: f64, out: &mut [f64]) {
-        let live = &self.steps[self.start..];
-        let i = live
-            .partition_point(|&(t, h)| t + h < s)
-            .min(live.len() - 1);
-        let (t, h) = live[i];
-        let theta = (s - t) / h;
-        let th1 = 1.0 - theta;
-        let d = self.dim;
-        let base = (self.start + i) * 5 * d;
-        let r = &self.coef[base..base + 5 * d];
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = r[j]
-                + theta
-                    * (r[d + j]
-                        + th1 * (r[2 * d + j] + theta * (r[3 * d + j] + th1 * r[4 * d + j])));
+    /// `x(s)` for `s` inside the stored steps (clamped to them). `cursor` is the step used last
+    /// for this delay: the delayed times `t - tau` move forward with `t` (and back only a little
+    /// after a rejected step), so the step holding `s` is found by a short walk from it.
+    #[inline(always)]
+    fn eval(&self, s: f64, cursor: &mut usize, out: &mut [f64]) {
+        let last = self.steps.len() - 1;
+        let mut i = (*cursor).clamp(self.start, last);
+        while i < last && self.steps[i].1 < s {
+            i += 1;
         }
+        while i > self.start && self.steps[i - 1].1 >= s {
+            i -= 1;
+        }
+        *cursor = i;
+        let (t, _, inv_h) = self.steps[i];
+        let theta = (s - t) * inv_h;
+        let n = self.ncoef * self.dim;
+        alternating_horner(&self.coef[i * n..], self.ncoef, self.dim, theta, out);
     }
 
-    fn prune(&mut self, t_keep: f64) {
-        while self.start + 1 < self.steps.len() {
-            let (t, h) = self.steps[self.start];
-            if t + h < t_keep {
-                self.start += 1;
-            } else {
-                break;
-            }
+    /// Drops the steps ending before `t_keep`; `cursors` are kept valid.
+    fn prune(&mut self, t_keep: f64, cursors: &mut [usize]) {
+        while self.start + 1 < self.steps.len() && self.steps[self.start].1 < t_keep {
+            self.start += 1;
         }
         if self.start >= 1024 && 2 * self.start >= self.steps.len() {
             self.steps.drain(..self.start);
-            self.coef.drain(..self.start * 5 * self.dim);
+            self.coef.drain(..self.start * self.ncoef * self.dim);
+            for c in cursors.iter_mut() {
+                *c = c.saturating_sub(self.start);
+            }
             self.start = 0;
         }
-    }
-}
-
-/// Value and time-derivative of the continuous extension `r` (5 dim values) at `theta`.
-fn dense_point(r: &[f64], dim: usize, h: f64, theta: f64, x: &mut [f64], dx: &mut [f64]) {
-    let th1 = 1.0 - theta;
-    for j in 0..dim {
-        let [r1, r2, r3, r4, r5] = [
-            r[j],
-            r[dim + j],
-            r[2 * dim + j],
-            r[3 * dim + j],
-            r[4 * dim + j],
-        ];
-        let u = r4 + th1 * r5;
-        let du = -r5;
-        let v = r3 + theta * u;
-        let dv = u + theta * du;
-        let w = r2 + th1 * v;
-        let dw = -v + th1 * dv;
-        x[j] = r1 + theta * w;
-        dx[j] = (w + theta * dw) / h;
     }
 }
 
 struct Ctx<'a> {
     system: &'a dyn DdeSystem,
     history: &'a History,
+    delays: Vec<f64>,
     t0: f64,
     dim: usize,
 }
 
 impl Ctx<'_> {
     /// Delayed values at stage time `t` into `out`.
-    #[inline]
-    fn fill(&self, dense: &Dense, t: f64, out: &mut [f64]) {
-        for (&tau, o) in self
-            .system
-            .delays()
+    #[inline(always)]
+    fn fill(&self, dense: &Dense, cursors: &mut [usize], t: f64, out: &mut [f64]) {
+        for ((&tau, o), c) in self
+            .delays
             .iter()
             .zip(out.chunks_exact_mut(self.dim))
+            .zip(cursors.iter_mut())
         {
             let s = t - tau;
             if s <= self.t0 || dense.is_empty() {
                 self.history.eval(s, o);
             } else {
-                dense.eval(s, o);
+                dense.eval(s, c, o);
             }
         }
+    }
+
+    /// `k_stage = f(t, x, delayed)`.
+    #[inline(always)]
+    fn rhs(
+        &self,
+        dense: &Dense,
+        cursors: &mut [usize],
+        dbuf: &mut [f64],
+        t: f64,
+        x: &[f64],
+        out: &mut [f64],
+    ) {
+        self.fill(dense, cursors, t, dbuf);
+        call_rhs(self.system, t, x, dbuf, self.dim, out);
     }
 }
 
@@ -247,13 +352,318 @@ fn rms_norm(x: &[f64], scale: &[f64]) -> f64 {
         .sqrt()
 }
 
+/// `out = x + h sum_j a_j k_j` over the stages `j < a.len()` (`k` stage-major).
+#[inline(always)]
+fn combine(out: &mut [f64], x: &[f64], h: f64, a: &[f64], k: &[f64], dim: usize) {
+    let out = &mut out[..dim];
+    out.fill(0.0);
+    for (j, &aj) in a.iter().enumerate() {
+        if aj != 0.0 {
+            for (o, kv) in out.iter_mut().zip(&k[j * dim..(j + 1) * dim]) {
+                *o += aj * kv;
+            }
+        }
+    }
+    for (o, xv) in out.iter_mut().zip(&x[..dim]) {
+        *o = xv + h * *o;
+    }
+}
+
+/// The method of steps with the pair `P`: validation, breakpoints, stepping, dense output and
+/// output sampling, shared by [`MethodOfSteps`] and [`crate::MethodOfStepsDop853`].
+pub(crate) fn integrate_pair<P: Pair>(
+    name: &'static str,
+    system: &dyn DdeSystem,
+    history: &History,
+    t0: f64,
+    t_end: f64,
+    options: &IntegratorOptions,
+) -> Result<Trajectory, IntegratorError> {
+    let tau_max = validate_common(system, history, t0, t_end, options)?;
+    let (rtol, atol) = (options.rtol, options.atol);
+    if !(rtol > 0.0 && rtol.is_finite()) {
+        return Err(IntegratorError::InvalidTolerance {
+            what: "rtol",
+            value: rtol,
+        });
+    }
+    if !(atol > 0.0 && atol.is_finite()) {
+        return Err(IntegratorError::InvalidTolerance {
+            what: "atol",
+            value: atol,
+        });
+    }
+    for (what, v) in [
+        ("first_step", options.first_step),
+        ("max_step", options.max_step),
+    ] {
+        if let Some(value) = v {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(IntegratorError::InvalidStep { what, value });
+            }
+        }
+    }
+    let dim = system.dim();
+    let delays = system.delays().to_vec();
+    let nd = delays.len();
+    let tau_min = delays.iter().copied().fold(f64::INFINITY, f64::min);
+    let h_max = options
+        .max_step
+        .unwrap_or(f64::INFINITY)
+        .min(tau_min)
+        .min((t_end - t0).max(f64::MIN_POSITIVE));
+    let bps = breakpoints(
+        t0,
+        t_end,
+        &delays,
+        options.breakpoint_order.max(P::MIN_BREAKPOINT_ORDER),
+    );
+    let ctx = Ctx {
+        system,
+        history,
+        delays,
+        t0,
+        dim,
+    };
+    let ncoef = P::NCOEF;
+    let mut dense = Dense {
+        dim,
+        ncoef,
+        steps: Vec::new(),
+        coef: Vec::new(),
+        start: 0,
+    };
+    let mut cursors = vec![0usize; nd];
+    let mut counts = Counts::default();
+    let mut traj = Trajectory::empty(dim, name);
+
+    let (fsal, all) = (P::STAGES - 1, P::STAGES + P::EXTRA);
+    let mut x = vec![0.0; dim];
+    let mut xnew = vec![0.0; dim];
+    let mut tmp = vec![0.0; dim];
+    // The stages, stage-major: k[s * dim + i].
+    let mut k = vec![0.0; all * dim];
+    let mut err = vec![0.0; dim];
+    let mut scale = vec![0.0; dim];
+    let mut dbuf = vec![0.0; nd * dim];
+    let mut rcont = vec![0.0; ncoef * dim];
+    let mut out_x = vec![0.0; dim];
+    let mut out_f = vec![0.0; dim];
+
+    history.eval(t0, &mut x);
+    ctx.rhs(&dense, &mut cursors, &mut dbuf, t0, &x, &mut k[..dim]);
+    counts.rhs_evaluations += 1;
+
+    let (every, times): (usize, &[f64]) = match &options.output {
+        Output::Every(e) => (*e, &[]),
+        Output::Times(ts) => (0, ts.as_slice()),
+    };
+    let mut next_time = 0;
+    if every > 0 || times.first() == Some(&t0) {
+        traj.push(t0, &x, &k[..dim]);
+        next_time += usize::from(every == 0);
+    }
+    if t_end == t0 {
+        traj.set_counts(counts);
+        return Ok(traj);
+    }
+
+    // Starting step (Hairer, Norsett & Wanner, II.4).
+    let mut h = match options.first_step {
+        Some(h0) => h0,
+        None => {
+            for (s, &xi) in scale.iter_mut().zip(&x) {
+                *s = atol + rtol * xi.abs();
+            }
+            let d0 = rms_norm(&x, &scale);
+            let d1 = rms_norm(&k[..dim], &scale);
+            let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+                1e-6
+            } else {
+                0.01 * d0 / d1
+            };
+            h0 = h0.min(h_max);
+            for i in 0..dim {
+                tmp[i] = x[i] + h0 * k[i];
+            }
+            let (k0, k1) = k.split_at_mut(dim);
+            ctx.rhs(
+                &dense,
+                &mut cursors,
+                &mut dbuf,
+                t0 + h0,
+                &tmp,
+                &mut k1[..dim],
+            );
+            counts.rhs_evaluations += 1;
+            for i in 0..dim {
+                err[i] = (k1[i] - k0[i]) / h0;
+            }
+            let d2 = rms_norm(&err, &scale);
+            let dm = d1.max(d2);
+            let h1 = if dm <= 1e-15 {
+                (h0 * 1e-3).max(1e-6)
+            } else {
+                (0.01 / dm).powf(1.0 / f64::from(P::ORDER))
+            };
+            (100.0 * h0).min(h1)
+        }
+    }
+    .min(h_max);
+
+    // ln(err_old), for the PI controller (one ln and one exp per step instead of two powers).
+    let mut ln_err_old: f64 = 1e-4_f64.ln();
+    let mut last_rejected = false;
+    let mut t = t0;
+    let mut bp = 0usize;
+    let mut total_steps = 0usize;
+    let mut accepted_since_output = 0usize;
+    loop {
+        total_steps += 1;
+        if total_steps > options.max_steps {
+            return Err(IntegratorError::TooManySteps {
+                max_steps: options.max_steps,
+                t,
+            });
+        }
+        while bps[bp] <= t {
+            bp += 1;
+        }
+        let target = bps[bp];
+        let h_try = h;
+        let mut hit = false;
+        if t + 1.01 * h >= target {
+            h = target - t;
+            hit = true;
+        }
+        if h <= 1e-14 * t.abs().max(1.0) {
+            return Err(IntegratorError::StepSizeTooSmall { t, h });
+        }
+        // Stages 2 .. STAGES - 1.
+        for s in 1..fsal {
+            let (done, rest) = k.split_at_mut(s * dim);
+            combine(&mut tmp, &x, h, P::A[s], done, dim);
+            let ts = t + P::C[s] * h;
+            ctx.rhs(&dense, &mut cursors, &mut dbuf, ts, &tmp, &mut rest[..dim]);
+        }
+        combine(&mut xnew, &x, h, P::A[fsal], &k, dim);
+        let t_new = if hit { target } else { t + h };
+        let finite = xnew.iter().all(|v| v.is_finite());
+        if finite {
+            let (_, rest) = k.split_at_mut(fsal * dim);
+            ctx.rhs(
+                &dense,
+                &mut cursors,
+                &mut dbuf,
+                t_new,
+                &xnew,
+                &mut rest[..dim],
+            );
+        }
+        counts.rhs_evaluations += (fsal + usize::from(finite) - 1) as u64;
+        let e = if finite {
+            for i in 0..dim {
+                scale[i] = atol + rtol * x[i].abs().max(xnew[i].abs());
+            }
+            P::error_norm(&k, dim, h, &scale)
+        } else {
+            f64::INFINITY
+        };
+        if !e.is_finite() {
+            counts.rejected_steps += 1;
+            h *= 0.1;
+            last_rejected = true;
+            if h <= 1e-14 * t.abs().max(1.0) {
+                return Err(IntegratorError::NonFiniteState { t });
+            }
+            continue;
+        }
+        let ln_e = e.ln();
+        if e <= 1.0 {
+            // Accept: the extra stages, then the dense output of [t, t_new].
+            for s in P::STAGES..all {
+                let (done, rest) = k.split_at_mut(s * dim);
+                combine(&mut tmp, &x, h, P::A[s], done, dim);
+                let ts = t + P::C[s] * h;
+                ctx.rhs(&dense, &mut cursors, &mut dbuf, ts, &tmp, &mut rest[..dim]);
+            }
+            counts.rhs_evaluations += P::EXTRA as u64;
+            for i in 0..dim {
+                let ydiff = xnew[i] - x[i];
+                let bspl = h * k[i] - ydiff;
+                rcont[i] = x[i];
+                rcont[dim + i] = ydiff;
+                rcont[2 * dim + i] = bspl;
+                rcont[3 * dim + i] = ydiff - h * k[fsal * dim + i] - bspl;
+            }
+            for (m, d) in P::D.iter().enumerate() {
+                let r = &mut rcont[(4 + m) * dim..(5 + m) * dim];
+                r.fill(0.0);
+                for (j, &dj) in d.iter().enumerate() {
+                    if dj != 0.0 {
+                        for (o, kv) in r.iter_mut().zip(&k[j * dim..(j + 1) * dim]) {
+                            *o += dj * kv;
+                        }
+                    }
+                }
+                for o in r.iter_mut() {
+                    *o *= h;
+                }
+            }
+            dense.push(t, h, &rcont);
+            counts.steps += 1;
+            // Output.
+            if every > 0 {
+                accepted_since_output += 1;
+                if t_new >= t_end || accepted_since_output == every {
+                    traj.push(t_new, &xnew, &k[fsal * dim..(fsal + 1) * dim]);
+                    accepted_since_output = 0;
+                }
+            } else {
+                while next_time < times.len() && (times[next_time] <= t_new || t_new >= t_end) {
+                    let theta = ((times[next_time] - t) / h).min(1.0);
+                    dense_point(&rcont, ncoef, dim, h, theta, &mut out_x, &mut out_f);
+                    traj.push(times[next_time], &out_x, &out_f);
+                    next_time += 1;
+                }
+            }
+            t = t_new;
+            std::mem::swap(&mut x, &mut xnew);
+            k.copy_within(fsal * dim..(fsal + 1) * dim, 0);
+            if t >= t_end {
+                break;
+            }
+            dense.prune(t - tau_max, &mut cursors);
+            // New step size (PI controller): h / fac, fac = err^EXPO1 / err_old^BETA / SAFE.
+            let fac = ((P::EXPO1 * ln_e - P::BETA * ln_err_old).exp() / P::SAFE)
+                .clamp(1.0 / P::FAC_MAX, 1.0 / P::FAC_MIN);
+            let mut h_new = h / fac;
+            if hit {
+                h_new = h_new.max(h_try.min(h_new * P::FAC_MAX));
+            }
+            if last_rejected {
+                h_new = h_new.min(h);
+            }
+            ln_err_old = ln_e.max(1e-4_f64.ln());
+            last_rejected = false;
+            h = h_new.min(h_max);
+        } else {
+            counts.rejected_steps += 1;
+            h /= ((P::EXPO1 * ln_e).exp() / P::SAFE).min(1.0 / P::FAC_MIN);
+            last_rejected = true;
+        }
+    }
+    traj.set_counts(counts);
+    Ok(traj)
+}
+
 impl DdeIntegrator for MethodOfSteps {
     fn name(&self) -> &'static str {
         "method-of-steps"
     }
 
     fn order(&self) -> u32 {
-        5
+        Dp54::ORDER
     }
 
     fn is_adaptive(&self) -> bool {
@@ -268,266 +678,6 @@ impl DdeIntegrator for MethodOfSteps {
         t_end: f64,
         options: &IntegratorOptions,
     ) -> Result<Trajectory, IntegratorError> {
-        let tau_max = validate_common(system, history, t0, t_end, options)?;
-        let (rtol, atol) = (options.rtol, options.atol);
-        if !(rtol > 0.0 && rtol.is_finite()) {
-            return Err(IntegratorError::InvalidTolerance {
-                what: "rtol",
-                value: rtol,
-            });
-        }
-        if !(atol > 0.0 && atol.is_finite()) {
-            return Err(IntegratorError::InvalidTolerance {
-                what: "atol",
-                value: atol,
-            });
-        }
-        for (what, v) in [
-            ("first_step", options.first_step),
-            ("max_step", options.max_step),
-        ] {
-            if let Some(value) = v {
-                if !(value > 0.0 && value.is_finite()) {
-                    return Err(IntegratorError::InvalidStep { what, value });
-                }
-            }
-        }
-        let dim = system.dim();
-        let nd = system.delays().len();
-        let tau_min = system
-            .delays()
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
-        let h_max = options
-            .max_step
-            .unwrap_or(f64::INFINITY)
-            .min(tau_min)
-            .min((t_end - t0).max(f64::MIN_POSITIVE));
-        let bps = breakpoints(t0, t_end, system.delays(), options.breakpoint_order);
-        let ctx = Ctx {
-            system,
-            history,
-            t0,
-            dim,
-        };
-        let mut dense = Dense {
-            dim,
-            steps: Vec::new(),
-            coef: Vec::new(),
-            start: 0,
-        };
-        let mut counts = Counts::default();
-        let mut traj = Trajectory::empty(dim, self.name());
-
-        let mut x = vec![0.0; dim];
-        let mut xnew = vec![0.0; dim];
-        let mut tmp = vec![0.0; dim];
-        let mut k: Vec<Vec<f64>> = (0..7).map(|_| vec![0.0; dim]).collect();
-        let mut err = vec![0.0; dim];
-        let mut scale = vec![0.0; dim];
-        let mut dbuf = vec![0.0; nd * dim];
-        let mut rcont = vec![0.0; 5 * dim];
-        let mut out_x = vec![0.0; dim];
-        let mut out_f = vec![0.0; dim];
-
-        history.eval(t0, &mut x);
-        ctx.fill(&dense, t0, &mut dbuf);
-        call_rhs(system, t0, &x, &dbuf, dim, &mut k[0]);
-        counts.rhs_evaluations += 1;
-
-        let (every, times): (usize, &[f64]) = match &options.output {
-            Output::Every(e) => (*e, &[]),
-            Output::Times(ts) => (0, ts.as_slice()),
-        };
-        let mut next_time = 0;
-        if every > 0 || times.first() == Some(&t0) {
-            traj.push(t0, &x, &k[0]);
-            next_time += usize::from(every == 0);
-        }
-        if t_end == t0 {
-            traj.set_counts(counts);
-            return Ok(traj);
-        }
-
-        // Starting step.
-        let mut h = match options.first_step {
-            Some(h0) => h0,
-            None => {
-                for (s, &xi) in scale.iter_mut().zip(&x) {
-                    *s = atol + rtol * xi.abs();
-                }
-                let d0 = rms_norm(&x, &scale);
-                let d1 = rms_norm(&k[0], &scale);
-                let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
-                    1e-6
-                } else {
-                    0.01 * d0 / d1
-                };
-                h0 = h0.min(h_max);
-                for i in 0..dim {
-                    tmp[i] = x[i] + h0 * k[0][i];
-                }
-                ctx.fill(&dense, t0 + h0, &mut dbuf);
-                call_rhs(system, t0 + h0, &tmp, &dbuf, dim, &mut k[1]);
-                counts.rhs_evaluations += 1;
-                for i in 0..dim {
-                    err[i] = (k[1][i] - k[0][i]) / h0;
-                }
-                let d2 = rms_norm(&err, &scale);
-                let dm = d1.max(d2);
-                let h1 = if dm <= 1e-15 {
-                    (h0 * 1e-3).max(1e-6)
-                } else {
-                    (0.01 / dm).powf(0.2)
-                };
-                (100.0 * h0).min(h1)
-            }
-        }
-        .min(h_max);
-
-        let beta = 0.04;
-        let expo1 = 0.2 - 0.75 * beta;
-        let (safe, fac_min, fac_max) = (0.9, 0.2, 10.0);
-        let mut err_old: f64 = 1e-4;
-        let mut last_rejected = false;
-        let mut t = t0;
-        let mut bp = 0usize;
-        let mut total_steps = 0usize;
-        let mut accepted_since_output = 0usize;
-        loop {
-            total_steps += 1;
-            if total_steps > options.max_steps {
-                return Err(IntegratorError::TooManySteps {
-                    max_steps: options.max_steps,
-                    t,
-                });
-            }
-            while bps[bp] <= t {
-                bp += 1;
-            }
-            let target = bps[bp];
-            let h_try = h;
-            let mut hit = false;
-            if t + 1.01 * h >= target {
-                h = target - t;
-                hit = true;
-            }
-            if h <= 1e-14 * t.abs().max(1.0) {
-                return Err(IntegratorError::StepSizeTooSmall { t, h });
-            }
-            // Stages 2..6.
-            for s in 1..6 {
-                for i in 0..dim {
-                    let mut acc = 0.0;
-                    for (j, kj) in k.iter().enumerate().take(s) {
-                        acc += A[s][j] * kj[i];
-                    }
-                    tmp[i] = x[i] + h * acc;
-                }
-                let ts = t + C[s] * h;
-                ctx.fill(&dense, ts, &mut dbuf);
-                let (_, rest) = k.split_at_mut(s);
-                call_rhs(system, ts, &tmp, &dbuf, dim, &mut rest[0]);
-            }
-            for i in 0..dim {
-                let mut acc = 0.0;
-                for (j, kj) in k.iter().enumerate().take(6) {
-                    acc += A[6][j] * kj[i];
-                }
-                xnew[i] = x[i] + h * acc;
-            }
-            let t_new = if hit { target } else { t + h };
-            let finite = xnew.iter().all(|v| v.is_finite());
-            if finite {
-                ctx.fill(&dense, t_new, &mut dbuf);
-                let (_, rest) = k.split_at_mut(6);
-                call_rhs(system, t_new, &xnew, &dbuf, dim, &mut rest[0]);
-            }
-            counts.rhs_evaluations += if finite { 6 } else { 5 };
-            let e = if finite {
-                for i in 0..dim {
-                    let mut acc = 0.0;
-                    for (j, kj) in k.iter().enumerate() {
-                        acc += E[j] * kj[i];
-                    }
-                    err[i] = h * acc;
-                    scale[i] = atol + rtol * x[i].abs().max(xnew[i].abs());
-                }
-                rms_norm(&err, &scale)
-            } else {
-                f64::INFINITY
-            };
-            if !e.is_finite() {
-                counts.rejected_steps += 1;
-                h *= 0.1;
-                last_rejected = true;
-                if h <= 1e-14 * t.abs().max(1.0) {
-                    return Err(IntegratorError::NonFiniteState { t });
-                }
-                continue;
-            }
-            let fac11 = e.powf(expo1);
-            if e <= 1.0 {
-                // Accept: dense output of [t, t_new].
-                for i in 0..dim {
-                    let ydiff = xnew[i] - x[i];
-                    let bspl = h * k[0][i] - ydiff;
-                    rcont[i] = x[i];
-                    rcont[dim + i] = ydiff;
-                    rcont[2 * dim + i] = bspl;
-                    rcont[3 * dim + i] = ydiff - h * k[6][i] - bspl;
-                    let mut acc = 0.0;
-                    for (j, kj) in k.iter().enumerate() {
-                        acc += D[j] * kj[i];
-                    }
-                    rcont[4 * dim + i] = h * acc;
-                }
-                dense.push(t, h, &rcont);
-                counts.steps += 1;
-                // Output.
-                if every > 0 {
-                    accepted_since_output += 1;
-                    if t_new >= t_end || accepted_since_output == every {
-                        traj.push(t_new, &xnew, &k[6]);
-                        accepted_since_output = 0;
-                    }
-                } else {
-                    while next_time < times.len() && (times[next_time] <= t_new || t_new >= t_end) {
-                        let theta = ((times[next_time] - t) / h).min(1.0);
-                        dense_point(&rcont, dim, h, theta, &mut out_x, &mut out_f);
-                        traj.push(times[next_time], &out_x, &out_f);
-                        next_time += 1;
-                    }
-                }
-                t = t_new;
-                std::mem::swap(&mut x, &mut xnew);
-                let (first, rest) = k.split_at_mut(6);
-                std::mem::swap(&mut first[0], &mut rest[0]);
-                if t >= t_end {
-                    break;
-                }
-                dense.prune(t - tau_max);
-                // New step size (PI controller).
-                let mut fac = fac11 / err_old.powf(beta);
-                fac = (fac / safe).clamp(1.0 / fac_max, 1.0 / fac_min);
-                let mut h_new = h / fac;
-                if hit {
-                    h_new = h_new.max(h_try.min(h_new * fac_max));
-                }
-                if last_rejected {
-                    h_new = h_new.min(h);
-                }
-                err_old = e.max(1e-4);
-                last_rejected = false;
-                h = h_new.min(h_max);
-            } else {
-                counts.rejected_steps += 1;
-                h /= (fac11 / safe).min(1.0 / fac_min);
-                last_rejected = true;
-            }
-        }
-        traj.set_counts(counts);
-        Ok(traj)
+        integrate_pair::<Dp54>(self.name(), system, history, t0, t_end, options)
     }
 }

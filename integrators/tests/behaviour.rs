@@ -161,8 +161,9 @@ fn invalid_inputs_are_named() {
             ),
             "{name}: {e}"
         );
+        // Every method needs at least five steps: [0, 5] holds the breakpoints 1, 2, 3, 4.
         let o = IntegratorOptions {
-            max_steps: 10,
+            max_steps: 3,
             ..opts()
         };
         assert!(
@@ -272,8 +273,13 @@ fn outputs_every_k_and_requested_times() {
             "{name}: {}",
             max_error(&tr, &exact)
         );
-        // Interpolation of a trajectory (every step stored) at arbitrary times.
-        let tr = integ.integrate(&NegDelay, &h1, 0.0, 5.0, &opts()).unwrap();
+        // Interpolation of a trajectory (every step stored) at arbitrary times; the steps are
+        // capped at 0.2 (DOP853 would take unit steps, exact but too long for a cubic Hermite).
+        let o = IntegratorOptions {
+            max_step: Some(0.2),
+            ..opts()
+        };
+        let tr = integ.integrate(&NegDelay, &h1, 0.0, 5.0, &o).unwrap();
         for t in [0.0, 0.0101, 1.5, 2.777, 4.99, 5.0] {
             let x = tr.interpolate(t).unwrap();
             let tol = if name == &"rk4-hermite" { 1e-9 } else { 1e-6 };
