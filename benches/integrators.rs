@@ -11,6 +11,7 @@
 
 use std::f64::consts::PI;
 use std::hint::black_box;
+use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use integrators::{DdeSystem, History, IntegratorOptions, Output};
@@ -84,6 +85,68 @@ fn rk4_options(tau: f64, m: usize) -> IntegratorOptions {
     }
 }
 
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Interleaved repetitions of every setting and of a batch of four right-hand side evaluations,
+/// so that the medians share the machine's state; prints ms per run, ns per accepted step and the
+/// ratio of an RK4 step to four evaluations.
+fn same_run_medians(
+    dde: &LinearDde,
+    history: &History,
+    tau: f64,
+    runs: &[(&str, IntegratorOptions)],
+) {
+    const REPS: usize = 41;
+    const BATCH: usize = 20_000;
+    let mut times = vec![Vec::with_capacity(REPS); runs.len()];
+    let mut four_rhs = Vec::with_capacity(REPS);
+    let mut counts = vec![None; runs.len()];
+    let x = [0.1, -0.2, 0.3, 0.4];
+    let xd = [-0.5, 0.6, 0.7, -0.8];
+    let mut dx = [0.0; 4];
+    for _ in 0..REPS {
+        for (i, (method, o)) in runs.iter().enumerate() {
+            let start = Instant::now();
+            let tr = simulate(black_box(dde), method, history, 2.0, o).unwrap();
+            times[i].push(start.elapsed().as_secs_f64());
+            counts[i] = Some((tr.counts(), error(tr.final_state())));
+        }
+        // Four evaluations at times spread over [0, 2] s, as in a run (the sine's argument
+        // reduction depends on it).
+        let start = Instant::now();
+        for b in 0..BATCH {
+            let t0 = 2.0 * b as f64 / BATCH as f64;
+            for s in 0..4 {
+                let t = t0 + 0.25 * tau * s as f64 / 1200.0;
+                dde.rhs(black_box(t), black_box(&x), &[black_box(&xd[..])], &mut dx);
+                black_box(&dx);
+            }
+        }
+        four_rhs.push(start.elapsed().as_secs_f64() / BATCH as f64);
+    }
+    let rhs4 = median(&mut four_rhs);
+    println!("same-run medians over {REPS} interleaved repetitions:");
+    println!("  four rhs evaluations: {:.1} ns", rhs4 * 1e9);
+    for (i, (method, _)) in runs.iter().enumerate() {
+        let t = median(&mut times[i]);
+        let (c, e) = counts[i].unwrap();
+        let per_step = t / (c.steps + c.rejected_steps) as f64;
+        println!(
+            "  {method}: {:.3} ms, error {e:.3e}, {} steps (+{} rejected), {} rhs, {:.0} ns/step = {:.2} x four rhs, {:.1} ns/rhs-evaluation incl. overhead",
+            t * 1e3,
+            c.steps,
+            c.rejected_steps,
+            c.rhs_evaluations,
+            per_step * 1e9,
+            per_step / rhs4,
+            t / c.rhs_evaluations as f64 * 1e9,
+        );
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let (dde, tau) = problem();
     let history = History::constant(vec![0.0; 4]);
@@ -120,6 +183,17 @@ fn bench(c: &mut Criterion) {
             e <= TARGET
         })
         .expect("no step of the ladder reaches the target");
+
+    same_run_medians(
+        &dde,
+        &history,
+        tau,
+        &[
+            ("method-of-steps", mos_options(rtol)),
+            ("method-of-steps-dop853", mos_options(rtol853)),
+            ("rk4-hermite", rk4_options(tau, m)),
+        ],
+    );
 
     let mut g = c.benchmark_group("jitcdde-problem");
     g.sample_size(20);

@@ -26,7 +26,11 @@
 //! Cost: per accepted step fifteen right-hand side evaluations, one delayed dense evaluation
 //! (an 8-term Horner) per delay and stage, found by a cursor that walks with `t - tau`.
 
-use crate::method_of_steps::{integrate_pair, Pair};
+// The coefficients are quoted with the digits of the published code; rounding them to f64 is the
+// compiler's job.
+#![allow(clippy::excessive_precision)]
+
+use crate::method_of_steps::{alternating_horner, integrate_pair, Pair};
 use crate::{DdeIntegrator, DdeSystem, History, IntegratorError, IntegratorOptions, Trajectory};
 
 /// The method of steps with DOP853; see the [module documentation](self).
@@ -321,6 +325,11 @@ impl Pair for Dop853 {
     const FAC_MIN: f64 = 1.0 / 3.0;
     const FAC_MAX: f64 = 6.0;
     const MIN_BREAKPOINT_ORDER: usize = 7;
+
+    #[inline(always)]
+    fn dense_eval(r: &[f64], dim: usize, theta: f64, out: &mut [f64]) {
+        alternating_horner::<8>(r, dim, theta, out);
+    }
 
     #[inline]
     fn error_norm(k: &[f64], dim: usize, h: f64, scale: &[f64]) -> f64 {

@@ -81,6 +81,9 @@ pub(crate) trait Pair {
     const MIN_BREAKPOINT_ORDER: usize;
     /// The scaled error norm of a step from the stages `k` (`STAGES * dim` values, stage-major).
     fn error_norm(k: &[f64], dim: usize, h: f64, scale: &[f64]) -> f64;
+    /// The continuous extension `r` (`NCOEF * dim` values) at `theta`: an
+    /// [`alternating_horner`] with `N = NCOEF` known at compile time.
+    fn dense_eval(r: &[f64], dim: usize, theta: f64, out: &mut [f64]);
 }
 
 /// Dormand-Prince 5(4) (Dormand & Prince 1980) with the continuous extension of `DOPRI5`.
@@ -134,6 +137,11 @@ impl Pair for Dp54 {
     const FAC_MIN: f64 = 0.2;
     const FAC_MAX: f64 = 10.0;
     const MIN_BREAKPOINT_ORDER: usize = 0;
+
+    #[inline(always)]
+    fn dense_eval(r: &[f64], dim: usize, theta: f64, out: &mut [f64]) {
+        alternating_horner::<5>(r, dim, theta, out);
+    }
 
     #[inline]
     fn error_norm(k: &[f64], dim: usize, h: f64, scale: &[f64]) -> f64 {
@@ -211,14 +219,20 @@ struct Dense {
     start: usize,
 }
 
-/// `sum_m r_m` in the alternating Horner form of [`Pair`], for each of the `dim` components.
+/// The `N` coefficients `r` (coefficient-major, `N dim` values) in the alternating Horner form of
+/// [`Pair`] at `theta`, for each of the `dim` components.
 #[inline(always)]
-fn alternating_horner(r: &[f64], ncoef: usize, dim: usize, theta: f64, out: &mut [f64]) {
+pub(crate) fn alternating_horner<const N: usize>(
+    r: &[f64],
+    dim: usize,
+    theta: f64,
+    out: &mut [f64],
+) {
     let th1 = 1.0 - theta;
-    let r = &r[..ncoef * dim];
+    let r = &r[..N * dim];
     for (j, o) in out.iter_mut().enumerate().take(dim) {
-        let mut v = r[(ncoef - 1) * dim + j];
-        for m in (0..ncoef - 1).rev() {
+        let mut v = r[(N - 1) * dim + j];
+        for m in (0..N - 1).rev() {
             let f = if m % 2 == 0 { theta } else { th1 };
             v = r[m * dim + j] + f * v;
         }
@@ -268,7 +282,7 @@ impl Dense {
     /// for this delay: the delayed times `t - tau` move forward with `t` (and back only a little
     /// after a rejected step), so the step holding `s` is found by a short walk from it.
     #[inline(always)]
-    fn eval(&self, s: f64, cursor: &mut usize, out: &mut [f64]) {
+    fn eval<P: Pair>(&self, s: f64, cursor: &mut usize, out: &mut [f64]) {
         let last = self.steps.len() - 1;
         let mut i = (*cursor).clamp(self.start, last);
         while i < last && self.steps[i].1 < s {
@@ -281,7 +295,7 @@ impl Dense {
         let (t, _, inv_h) = self.steps[i];
         let theta = (s - t) * inv_h;
         let n = self.ncoef * self.dim;
-        alternating_horner(&self.coef[i * n..], self.ncoef, self.dim, theta, out);
+        P::dense_eval(&self.coef[i * n..], self.dim, theta, out);
     }
 
     /// Drops the steps ending before `t_keep`; `cursors` are kept valid.
@@ -311,7 +325,7 @@ struct Ctx<'a> {
 impl Ctx<'_> {
     /// Delayed values at stage time `t` into `out`.
     #[inline(always)]
-    fn fill(&self, dense: &Dense, cursors: &mut [usize], t: f64, out: &mut [f64]) {
+    fn fill<P: Pair>(&self, dense: &Dense, cursors: &mut [usize], t: f64, out: &mut [f64]) {
         for ((&tau, o), c) in self
             .delays
             .iter()
@@ -322,14 +336,14 @@ impl Ctx<'_> {
             if s <= self.t0 || dense.is_empty() {
                 self.history.eval(s, o);
             } else {
-                dense.eval(s, c, o);
+                dense.eval::<P>(s, c, o);
             }
         }
     }
 
     /// `k_stage = f(t, x, delayed)`.
     #[inline(always)]
-    fn rhs(
+    fn rhs<P: Pair>(
         &self,
         dense: &Dense,
         cursors: &mut [usize],
@@ -338,7 +352,7 @@ impl Ctx<'_> {
         x: &[f64],
         out: &mut [f64],
     ) {
-        self.fill(dense, cursors, t, dbuf);
+        self.fill::<P>(dense, cursors, t, dbuf);
         call_rhs(self.system, t, x, dbuf, self.dim, out);
     }
 }
@@ -352,19 +366,39 @@ fn rms_norm(x: &[f64], scale: &[f64]) -> f64 {
         .sqrt()
 }
 
+/// `out_i = sum_j a_j k_{j, i}` over the stages `j < a.len()` (`k` stage-major, `dim` values
+/// per stage). Four components at a time in registers: accumulating in `out` itself would chain
+/// every stage through a store and a load.
+#[inline(always)]
+fn stage_sum(out: &mut [f64], a: &[f64], k: &[f64], dim: usize) {
+    let mut i0 = 0;
+    while i0 + 4 <= dim {
+        let mut acc = [0.0; 4];
+        for (j, &aj) in a.iter().enumerate() {
+            if aj != 0.0 {
+                let kj = &k[j * dim + i0..j * dim + i0 + 4];
+                for c in 0..4 {
+                    acc[c] += aj * kj[c];
+                }
+            }
+        }
+        out[i0..i0 + 4].copy_from_slice(&acc);
+        i0 += 4;
+    }
+    for (i, o) in out.iter_mut().enumerate().take(dim).skip(i0) {
+        let mut acc = 0.0;
+        for (j, &aj) in a.iter().enumerate() {
+            acc += aj * k[j * dim + i];
+        }
+        *o = acc;
+    }
+}
+
 /// `out = x + h sum_j a_j k_j` over the stages `j < a.len()` (`k` stage-major).
 #[inline(always)]
 fn combine(out: &mut [f64], x: &[f64], h: f64, a: &[f64], k: &[f64], dim: usize) {
-    let out = &mut out[..dim];
-    out.fill(0.0);
-    for (j, &aj) in a.iter().enumerate() {
-        if aj != 0.0 {
-            for (o, kv) in out.iter_mut().zip(&k[j * dim..(j + 1) * dim]) {
-                *o += aj * kv;
-            }
-        }
-    }
-    for (o, xv) in out.iter_mut().zip(&x[..dim]) {
+    stage_sum(out, a, k, dim);
+    for (o, xv) in out[..dim].iter_mut().zip(&x[..dim]) {
         *o = xv + h * *o;
     }
 }
@@ -451,7 +485,7 @@ pub(crate) fn integrate_pair<P: Pair>(
     let mut out_f = vec![0.0; dim];
 
     history.eval(t0, &mut x);
-    ctx.rhs(&dense, &mut cursors, &mut dbuf, t0, &x, &mut k[..dim]);
+    ctx.rhs::<P>(&dense, &mut cursors, &mut dbuf, t0, &x, &mut k[..dim]);
     counts.rhs_evaluations += 1;
 
     let (every, times): (usize, &[f64]) = match &options.output {
@@ -487,7 +521,7 @@ pub(crate) fn integrate_pair<P: Pair>(
                 tmp[i] = x[i] + h0 * k[i];
             }
             let (k0, k1) = k.split_at_mut(dim);
-            ctx.rhs(
+            ctx.rhs::<P>(
                 &dense,
                 &mut cursors,
                 &mut dbuf,
@@ -544,14 +578,14 @@ pub(crate) fn integrate_pair<P: Pair>(
             let (done, rest) = k.split_at_mut(s * dim);
             combine(&mut tmp, &x, h, P::A[s], done, dim);
             let ts = t + P::C[s] * h;
-            ctx.rhs(&dense, &mut cursors, &mut dbuf, ts, &tmp, &mut rest[..dim]);
+            ctx.rhs::<P>(&dense, &mut cursors, &mut dbuf, ts, &tmp, &mut rest[..dim]);
         }
         combine(&mut xnew, &x, h, P::A[fsal], &k, dim);
         let t_new = if hit { target } else { t + h };
         let finite = xnew.iter().all(|v| v.is_finite());
         if finite {
             let (_, rest) = k.split_at_mut(fsal * dim);
-            ctx.rhs(
+            ctx.rhs::<P>(
                 &dense,
                 &mut cursors,
                 &mut dbuf,
@@ -585,7 +619,7 @@ pub(crate) fn integrate_pair<P: Pair>(
                 let (done, rest) = k.split_at_mut(s * dim);
                 combine(&mut tmp, &x, h, P::A[s], done, dim);
                 let ts = t + P::C[s] * h;
-                ctx.rhs(&dense, &mut cursors, &mut dbuf, ts, &tmp, &mut rest[..dim]);
+                ctx.rhs::<P>(&dense, &mut cursors, &mut dbuf, ts, &tmp, &mut rest[..dim]);
             }
             counts.rhs_evaluations += P::EXTRA as u64;
             for i in 0..dim {
@@ -598,14 +632,7 @@ pub(crate) fn integrate_pair<P: Pair>(
             }
             for (m, d) in P::D.iter().enumerate() {
                 let r = &mut rcont[(4 + m) * dim..(5 + m) * dim];
-                r.fill(0.0);
-                for (j, &dj) in d.iter().enumerate() {
-                    if dj != 0.0 {
-                        for (o, kv) in r.iter_mut().zip(&k[j * dim..(j + 1) * dim]) {
-                            *o += dj * kv;
-                        }
-                    }
-                }
+                stage_sum(r, d, &k, dim);
                 for o in r.iter_mut() {
                     *o *= h;
                 }

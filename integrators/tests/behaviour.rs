@@ -419,3 +419,92 @@ fn breakpoints_are_merged_and_end_at_t_end() {
     }
     assert_eq!(breakpoints(0.0, 3.0, &[], 5), vec![3.0]);
 }
+
+#[test]
+fn dop853_is_exact_on_polynomial_pieces_up_to_degree_8() {
+    // x' = -x(t - 1), x = 1 before 0: on [k - 1, k] the solution is a polynomial of degree k.
+    // An order-8 method whose steps end on the breakpoints integrates degree <= 8 exactly, so
+    // with steps of up to the delay (one per piece, plus the controller's first steps) the error
+    // is rounding only; degree 9 on [8, 9] is not integrated exactly.
+    let pieces = neg_delay_pieces(9);
+    let exact = |t: f64| vec![neg_delay_exact(&pieces, t)];
+    let integ = integrator_by_name("method-of-steps-dop853").unwrap();
+    assert_eq!(integ.order(), 8);
+    let o = IntegratorOptions {
+        rtol: 1e-6,
+        atol: 1e-8,
+        ..Default::default()
+    };
+    let tr = integ
+        .integrate(&NegDelay, &History::constant(vec![1.0]), 0.0, 8.0, &o)
+        .unwrap();
+    let e = max_error(&tr, &exact);
+    assert!(e < 1e-13, "error {e:e}");
+    assert!(tr.counts().steps <= 16, "{:?}", tr.counts());
+    // The continuous extension is of degree 7 in theta: exact on the pieces of degree <= 7.
+    let ts: Vec<f64> = (1..70).map(|i| 0.1 * i as f64 + 0.0123).collect();
+    let o = IntegratorOptions {
+        output: Output::Times(ts),
+        ..o
+    };
+    let tr = integ
+        .integrate(&NegDelay, &History::constant(vec![1.0]), 0.0, 7.0, &o)
+        .unwrap();
+    let e = max_error(&tr, &exact);
+    assert!(e < 1e-13, "dense output error {e:e}");
+}
+
+#[test]
+fn dense_output_of_adaptive_methods_matches_exact_solution() {
+    // The damped rotation e^{sigma t} R(omega t) [1, 0], sampled between steps.
+    let p = &gallery()[4];
+    let ts: Vec<f64> = (0..=397).map(|i| 0.01 * i as f64 + 0.003).collect();
+    for name in ["method-of-steps", "method-of-steps-dop853"] {
+        let integ = integrator_by_name(name).unwrap();
+        let o = IntegratorOptions {
+            rtol: 1e-10,
+            atol: 1e-12,
+            output: Output::Times(ts.clone()),
+            ..Default::default()
+        };
+        let tr = integ
+            .integrate(p.system.as_ref(), &(p.history)(), 0.0, 4.0, &o)
+            .unwrap();
+        assert_eq!(tr.len(), ts.len());
+        // Derivatives returned with the samples are the extension's derivative.
+        let e = max_error(&tr, p.exact.as_ref());
+        assert!(e < 1e-9, "{name}: error {e:e}");
+        for (i, &t) in tr.times().iter().enumerate() {
+            let d = (p.exact)(t + 1e-6)
+                .iter()
+                .zip((p.exact)(t - 1e-6))
+                .map(|(a, b)| (a - b) / 2e-6)
+                .collect::<Vec<_>>();
+            for (a, b) in tr.derivative(i).iter().zip(&d) {
+                assert!((a - b).abs() < 1e-6, "{name} t = {t}: {a} vs {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn long_runs_with_many_stored_steps_stay_accurate() {
+    // u' = -e^{-tau} u(t - tau), u = e^{-t}, tau = 0.002: the step is capped by the delay, so a
+    // run over [0, 6] takes 3000 steps and the store of past steps is compacted repeatedly; the
+    // delayed values must still come from the right steps.
+    let p = &gallery()[2];
+    for name in ["method-of-steps", "method-of-steps-dop853"] {
+        let integ = integrator_by_name(name).unwrap();
+        let o = IntegratorOptions {
+            rtol: 1e-10,
+            atol: 1e-14,
+            ..Default::default()
+        };
+        let tr = integ
+            .integrate(p.system.as_ref(), &(p.history)(), 0.0, 6.0, &o)
+            .unwrap();
+        assert!(tr.counts().steps >= 3000, "{name}: {:?}", tr.counts());
+        let rel = (tr.final_state()[0] / (-6.0_f64).exp() - 1.0).abs();
+        assert!(rel < 1e-9, "{name}: relative error {rel:e}");
+    }
+}
