@@ -50,6 +50,11 @@ pub fn registry() -> Vec<Entry> {
         name: "tuning",
         about: "tuning laws against wbar: classical g, tau (branches 1-3); extended g_p, g_v, tau (alpha = 1)",
         build: figs::tuning::build,
+    },
+    Entry {
+        name: "work_precision",
+        about: "error at t = 2 against wall time (log-log) on the JiTCDDE problem: every integrator, timed live, beside JiTCDDE's measured curve",
+        build: figs::work_precision::build,
     }]
 }
 

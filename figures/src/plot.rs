@@ -105,6 +105,8 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// Draw `log10(y)`, ticks labelled with the values of `y`.
     pub y_log: bool,
+    /// Draw `log10(x)`, ticks labelled with the values of `x`.
+    pub x_log: bool,
     /// The curves.
     pub series: Vec<Series>,
     /// Shaded bands (drawn under the curves).
@@ -168,7 +170,7 @@ impl Figure {
         std::fs::write(&csv, self.csv()).map_err(|e| FigureError::Io(csv.display().to_string(), e))
     }
 
-    /// The numbers drawn, one row per point: `panel,series,x,y` (`y` as drawn, before any log).
+    /// The numbers drawn, one row per point: `panel,series,x,y` (as given, before any log).
     pub fn csv(&self) -> String {
         let mut out = String::from("panel,series,x,y\n");
         for (p, panel) in self.panels.iter().enumerate() {
@@ -215,6 +217,18 @@ fn transform(panel: &Panel, y: f64) -> f64 {
     }
 }
 
+fn transform_x(panel: &Panel, x: f64) -> f64 {
+    if panel.x_log {
+        if x > 0.0 {
+            x.log10()
+        } else {
+            f64::NAN
+        }
+    } else {
+        x
+    }
+}
+
 fn data_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
@@ -239,12 +253,13 @@ fn draw_panel<DB: DrawingBackend>(
 ) -> Result<(), FigureError> {
     let (x0, x1) = panel
         .x_range
+        .map(|(a, b)| (transform_x(panel, a), transform_x(panel, b)))
         .or_else(|| {
             data_range(
                 panel
                     .series
                     .iter()
-                    .flat_map(|s| s.points.iter().map(|p| p.0)),
+                    .flat_map(|s| s.points.iter().map(|p| transform_x(panel, p.0))),
             )
         })
         .unwrap_or((0.0, 1.0));
@@ -275,7 +290,14 @@ fn draw_panel<DB: DrawingBackend>(
             format_tick(*v)
         }
     };
-    let x_formatter = |v: &f64| format_tick(*v);
+    let x_log = panel.x_log;
+    let x_formatter = move |v: &f64| {
+        if x_log {
+            format_tick(10f64.powf(*v))
+        } else {
+            format_tick(*v)
+        }
+    };
     chart
         .configure_mesh()
         .x_desc(&panel.x_label)
@@ -292,7 +314,10 @@ fn draw_panel<DB: DrawingBackend>(
         let c = color(band.color).mix(0.18);
         chart
             .draw_series(std::iter::once(Rectangle::new(
-                [(band.x0.max(x0), y0), (band.x1.min(x1), y1)],
+                [
+                    (transform_x(panel, band.x0).max(x0), y0),
+                    (transform_x(panel, band.x1).min(x1), y1),
+                ],
                 c.filled(),
             )))
             .map_err(render_error)?;
@@ -307,6 +332,7 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(render_error)?;
     }
     for (i, (x, label)) in panel.vlines.iter().enumerate() {
+        let x = &transform_x(panel, *x);
         let c = RGBColor(90, 90, 90);
         chart
             .draw_series(DashedLineSeries::new(
@@ -330,14 +356,14 @@ fn draw_panel<DB: DrawingBackend>(
         let pts: Vec<(f64, f64)> = s
             .points
             .iter()
-            .map(|&(x, y)| (x, transform(panel, y)))
+            .map(|&(x, y)| (transform_x(panel, x), transform(panel, y)))
             .collect();
         match s.style {
             Style::Points => {
                 chart
                     .draw_series(
                         pts.iter()
-                            .filter(|p| p.1.is_finite())
+                            .filter(|p| p.0.is_finite() && p.1.is_finite())
                             .map(|&p| Circle::new(p, 3, c.filled())),
                     )
                     .map_err(render_error)?
@@ -346,7 +372,10 @@ fn draw_panel<DB: DrawingBackend>(
             }
             Style::Line | Style::Dashed => {
                 let mut first = true;
-                for run in pts.split(|p| !p.1.is_finite()).filter(|r| !r.is_empty()) {
+                for run in pts
+                    .split(|p| !(p.0.is_finite() && p.1.is_finite()))
+                    .filter(|r| !r.is_empty())
+                {
                     let clipped: Vec<(f64, f64)> = run.to_vec();
                     let anno = if s.style == Style::Line {
                         chart

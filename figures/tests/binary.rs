@@ -77,3 +77,25 @@ fn tuning_csv_holds_the_classical_gain_from_eq_4() {
     }
     assert_eq!(checked, 541);
 }
+
+#[test]
+fn work_precision_reads_jitcdde_csv_and_measures_every_integrator() {
+    use figures::figs::work_precision::{error, jitcdde_rows, measure, REFERENCE};
+    let rows = jitcdde_rows().unwrap();
+    assert_eq!(rows.len(), 7);
+    assert_eq!(rows[0].0, 1e-6);
+    assert_eq!(rows[6].0, 1e-12);
+    assert!(rows.iter().all(|r| r.1 > 0.0 && r.2 > 0.0));
+    assert_eq!(error(&REFERENCE), 0.0);
+    let points = measure(1).unwrap();
+    for name in integrators::INTEGRATOR_NAMES {
+        let p: Vec<_> = points.iter().filter(|p| p.method == *name).collect();
+        assert!(p.len() >= 9, "{name}");
+        // The loosest setting is far from the reference, the tightest within 1e-9 of it.
+        assert!(p[0].error > 1e-8, "{name}: {:?}", p[0]);
+        assert!(p[p.len() - 1].error < 1e-9, "{name}: {:?}", p[p.len() - 1]);
+        assert!(p.iter().all(|q| q.seconds > 0.0 && q.steps > 0));
+        // Tighter settings take more steps.
+        assert!(p.windows(2).all(|w| w[1].steps >= w[0].steps), "{name}");
+    }
+}

@@ -25,11 +25,17 @@
 //! last `tau_max` of time only.
 //!
 //! Cost: six right-hand side evaluations per accepted step (seven for the first), plus one dense
-//! evaluation per delay and stage (a binary search among the stored steps and a 5-term Horner).
+//! evaluation per delay and stage: a cursor per delay walks to the stored step holding
+//! `t - tau` (the delayed times move forward with `t`, so the walk is O(1) amortised; it also
+//! walks back after a rejected step) and a 5-term Horner. The stages are stored contiguously and
+//! summed four components at a time in registers; the step loop allocates nothing once the store
+//! of the last `tau_max` of steps is warm; the controller costs one `ln` and one `exp` per step.
+//! The engine (`integrate_pair`) is shared with [`crate::MethodOfStepsDop853`].
 //! Accuracy (measured by the harness): the error falls with `rtol` as `steps^-5.0` to
 //! `steps^-5.6` on the gallery problems, reaching `1e-13`-`1e-14` at `rtol = 1e-12`; the method is
 //! exact (to rounding) on `x' = -x(t - 1)` over `[0, 5]`, whose pieces are polynomials of degree
-//! `<= 5`. On the JiTCDDE problem `rtol = 3e-9` reaches `5.5e-10` in 16 678 steps (13 ms).
+//! `<= 5`. On the JiTCDDE problem `rtol = 3e-9` reaches `5.5e-10` in 16 678 steps
+//! (`benches/integrators.rs`; timings in `docs/performance.md`).
 
 use crate::{
     call_rhs, validate_common, Counts, DdeIntegrator, DdeSystem, History, IntegratorError,
