@@ -3,9 +3,10 @@
 //!
 //! Before timing, each method's cheapest setting reaching an error `<= 1e-9` (per component,
 //! relative to the component's maximum over `[0, 2]`) against the reference final state is
-//! selected from a fixed ladder and printed with its error and counts. Then: the method of steps
-//! at that `rtol`, RK4-Hermite at that `h`, and the per-step cost of RK4-Hermite against four
-//! right-hand side evaluations.
+//! selected from a fixed ladder and printed with its error and counts. Then: same-run medians of
+//! interleaved repetitions of every method at its setting (ms per run, ns per step, ratio to four
+//! right-hand side evaluations), and criterion on the method of steps (DP5 and DOP853) at its
+//! `rtol`, RK4-Hermite at its `h`, and four right-hand side evaluations.
 //!
 //! Run: `cargo bench --bench integrators`.
 
