@@ -3,14 +3,16 @@
 //!
 //! Before timing, each method's cheapest setting reaching an error `<= 1e-9` (per component,
 //! relative to the component's maximum over `[0, 2]`) against the reference final state is
-//! selected from a fixed ladder and printed with its error and counts. Then: the method of steps
-//! at that `rtol`, RK4-Hermite at that `h`, and the per-step cost of RK4-Hermite against four
-//! right-hand side evaluations.
+//! selected from a fixed ladder and printed with its error and counts. Then: same-run medians of
+//! interleaved repetitions of every method at its setting (ms per run, ns per step, ratio to four
+//! right-hand side evaluations), and criterion on the method of steps (DP5 and DOP853) at its
+//! `rtol`, RK4-Hermite at its `h`, and four right-hand side evaluations.
 //!
 //! Run: `cargo bench --bench integrators`.
 
 use std::f64::consts::PI;
 use std::hint::black_box;
+use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use integrators::{DdeSystem, History, IntegratorOptions, Output};
@@ -84,22 +86,91 @@ fn rk4_options(tau: f64, m: usize) -> IntegratorOptions {
     }
 }
 
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Interleaved repetitions of every setting and of a batch of four right-hand side evaluations,
+/// so that the medians share the machine's state; prints ms per run, ns per accepted step and the
+/// ratio of an RK4 step to four evaluations.
+fn same_run_medians(
+    dde: &LinearDde,
+    history: &History,
+    tau: f64,
+    runs: &[(&str, IntegratorOptions)],
+) {
+    const REPS: usize = 41;
+    const BATCH: usize = 20_000;
+    let mut times = vec![Vec::with_capacity(REPS); runs.len()];
+    let mut four_rhs = Vec::with_capacity(REPS);
+    let mut counts = vec![None; runs.len()];
+    let x = [0.1, -0.2, 0.3, 0.4];
+    let xd = [-0.5, 0.6, 0.7, -0.8];
+    let mut dx = [0.0; 4];
+    for _ in 0..REPS {
+        for (i, (method, o)) in runs.iter().enumerate() {
+            let start = Instant::now();
+            let tr = simulate(black_box(dde), method, history, 2.0, o).unwrap();
+            times[i].push(start.elapsed().as_secs_f64());
+            counts[i] = Some((tr.counts(), error(tr.final_state())));
+        }
+        // Four evaluations at times spread over [0, 2] s, as in a run (the sine's argument
+        // reduction depends on it).
+        let start = Instant::now();
+        for b in 0..BATCH {
+            let t0 = 2.0 * b as f64 / BATCH as f64;
+            for s in 0..4 {
+                let t = t0 + 0.25 * tau * s as f64 / 1200.0;
+                dde.rhs(black_box(t), black_box(&x), &[black_box(&xd[..])], &mut dx);
+                black_box(&dx);
+            }
+        }
+        four_rhs.push(start.elapsed().as_secs_f64() / BATCH as f64);
+    }
+    let rhs4 = median(&mut four_rhs);
+    println!("same-run medians over {REPS} interleaved repetitions:");
+    println!("  four rhs evaluations: {:.1} ns", rhs4 * 1e9);
+    for (i, (method, _)) in runs.iter().enumerate() {
+        let t = median(&mut times[i]);
+        let (c, e) = counts[i].unwrap();
+        let per_step = t / (c.steps + c.rejected_steps) as f64;
+        println!(
+            "  {method}: {:.3} ms, error {e:.3e}, {} steps (+{} rejected), {} rhs, {:.0} ns/step = {:.2} x four rhs, {:.1} ns/rhs-evaluation incl. overhead",
+            t * 1e3,
+            c.steps,
+            c.rejected_steps,
+            c.rhs_evaluations,
+            per_step * 1e9,
+            per_step / rhs4,
+            t / c.rhs_evaluations as f64 * 1e9,
+        );
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let (dde, tau) = problem();
     let history = History::constant(vec![0.0; 4]);
 
-    let rtol = [1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12]
-        .into_iter()
-        .find(|&r| {
-            let tr = simulate(&dde, "method-of-steps", &history, 2.0, &mos_options(r)).unwrap();
-            let e = error(tr.final_state());
-            println!(
-                "method-of-steps rtol {r:e} (atol rtol/100): error {e:.3e}, {:?}",
-                tr.counts()
-            );
-            e <= TARGET
-        })
-        .expect("no rtol of the ladder reaches the target");
+    let ladder = [
+        1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12,
+    ];
+    let pick = |method: &str| {
+        ladder
+            .into_iter()
+            .find(|&r| {
+                let tr = simulate(&dde, method, &history, 2.0, &mos_options(r)).unwrap();
+                let e = error(tr.final_state());
+                println!(
+                    "{method} rtol {r:e} (atol rtol/100): error {e:.3e}, {:?}",
+                    tr.counts()
+                );
+                e <= TARGET
+            })
+            .expect("no rtol of the ladder reaches the target")
+    };
+    let rtol = pick("method-of-steps");
+    let rtol853 = pick("method-of-steps-dop853");
     let m = [200usize, 300, 400, 500, 600, 700, 800, 1000, 1200, 1500]
         .into_iter()
         .find(|&m| {
@@ -114,11 +185,26 @@ fn bench(c: &mut Criterion) {
         })
         .expect("no step of the ladder reaches the target");
 
+    same_run_medians(
+        &dde,
+        &history,
+        tau,
+        &[
+            ("method-of-steps", mos_options(rtol)),
+            ("method-of-steps-dop853", mos_options(rtol853)),
+            ("rk4-hermite", rk4_options(tau, m)),
+        ],
+    );
+
     let mut g = c.benchmark_group("jitcdde-problem");
     g.sample_size(20);
     g.bench_function(format!("method-of-steps rtol={rtol:e}"), |b| {
         let o = mos_options(rtol);
         b.iter(|| simulate(black_box(&dde), "method-of-steps", &history, 2.0, &o).unwrap())
+    });
+    g.bench_function(format!("method-of-steps-dop853 rtol={rtol853:e}"), |b| {
+        let o = mos_options(rtol853);
+        b.iter(|| simulate(black_box(&dde), "method-of-steps-dop853", &history, 2.0, &o).unwrap())
     });
     g.bench_function(format!("rk4-hermite h=tau/{m}"), |b| {
         let o = rk4_options(tau, m);

@@ -113,6 +113,11 @@ pub fn registry() -> Vec<Entry> {
             about: "collocation error of the rightmost root against N; RK4-Hermite error against the step",
             build: figs::convergence::build,
         },
+        Entry {
+            name: "work_precision",
+            about: "error at t = 2 against wall time (log-log) on the JiTCDDE problem: every integrator, timed live, beside JiTCDDE's measured curve",
+            build: figs::work_precision::build,
+        },
     ]
 }
 

@@ -167,6 +167,8 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// Draw `log10(y)`, ticks labelled with the values of `y`.
     pub y_log: bool,
+    /// Draw `log10(x)`, ticks labelled with the values of `x`.
+    pub x_log: bool,
     /// The curves.
     pub series: Vec<Series>,
     /// Shaded bands (drawn under the curves).
@@ -237,7 +239,7 @@ impl Figure {
         std::fs::write(&csv, self.csv()).map_err(|e| FigureError::Io(csv.display().to_string(), e))
     }
 
-    /// The numbers drawn, one row per point: `panel,series,x,y` (`y` as drawn, before any log).
+    /// The numbers drawn, one row per point: `panel,series,x,y` (as given, before any log).
     pub fn csv(&self) -> String {
         let mut out = String::from("panel,series,x,y\n");
         for (p, panel) in self.panels.iter().enumerate() {
@@ -298,6 +300,18 @@ fn transform(panel: &Panel, y: f64) -> f64 {
     }
 }
 
+fn transform_x(panel: &Panel, x: f64) -> f64 {
+    if panel.x_log {
+        if x > 0.0 {
+            x.log10()
+        } else {
+            f64::NAN
+        }
+    } else {
+        x
+    }
+}
+
 fn data_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
@@ -331,12 +345,13 @@ fn draw_panel<DB: DrawingBackend>(
     };
     let (x0, x1) = panel
         .x_range
+        .map(|(a, b)| (transform_x(panel, a), transform_x(panel, b)))
         .or_else(|| {
             data_range(
                 panel
                     .series
                     .iter()
-                    .flat_map(|s| s.points.iter().map(|p| p.0)),
+                    .flat_map(|s| s.points.iter().map(|p| transform_x(panel, p.0))),
             )
         })
         .unwrap_or((0.0, 1.0));
@@ -367,7 +382,14 @@ fn draw_panel<DB: DrawingBackend>(
             format_tick(*v)
         }
     };
-    let x_formatter = |v: &f64| format_tick(*v);
+    let x_log = panel.x_log;
+    let x_formatter = move |v: &f64| {
+        if x_log {
+            format_tick(10f64.powf(*v))
+        } else {
+            format_tick(*v)
+        }
+    };
     chart
         .configure_mesh()
         .x_desc(&panel.x_label)
@@ -416,7 +438,10 @@ fn draw_panel<DB: DrawingBackend>(
         let c = color(band.color).mix(if panel.band_strips { 0.7 } else { 0.18 });
         chart
             .draw_series(std::iter::once(Rectangle::new(
-                [(band.x0.max(x0), b0), (band.x1.min(x1), b1)],
+                [
+                    (transform_x(panel, band.x0).max(x0), b0),
+                    (transform_x(panel, band.x1).min(x1), b1),
+                ],
                 c.filled(),
             )))
             .map_err(render_error)?;
@@ -431,6 +456,7 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(render_error)?;
     }
     for (i, (x, label)) in panel.vlines.iter().enumerate() {
+        let x = &transform_x(panel, *x);
         let c = RGBColor(90, 90, 90);
         chart
             .draw_series(DashedLineSeries::new(
@@ -455,7 +481,7 @@ fn draw_panel<DB: DrawingBackend>(
         let pts: Vec<(f64, f64)> = s
             .points
             .iter()
-            .map(|&(x, y)| (x, transform(panel, y)))
+            .map(|&(x, y)| (transform_x(panel, x), transform(panel, y)))
             .collect();
         match s.style {
             Style::Points => {
@@ -463,7 +489,8 @@ fn draw_panel<DB: DrawingBackend>(
                     .draw_series(
                         pts.iter()
                             .filter(|p| {
-                                p.1.is_finite()
+                                p.0.is_finite()
+                                    && p.1.is_finite()
                                     && (x0..=x1).contains(&p.0)
                                     && (y0..=y1).contains(&p.1)
                             })

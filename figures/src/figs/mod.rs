@@ -7,3 +7,4 @@ pub mod receptance;
 pub mod root_maps;
 pub mod stability;
 pub mod tuning;
+pub mod work_precision;
