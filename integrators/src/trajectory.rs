@@ -277,8 +277,9 @@ impl Trajectory {
         writeln!(w, "{header}")?;
         for (i, &t) in self.times.iter().enumerate() {
             write!(w, "{t}")?;
+            // Exponent form: shortest round-trip digits without runs of leading zeros.
             for v in self.state(i) {
-                write!(w, ",{v}")?;
+                write!(w, ",{v:e}")?;
             }
             writeln!(w)?;
         }

@@ -25,7 +25,7 @@ pub struct SimulateArgs {
     /// rho(A0) the spectral radius of the undelayed matrix (its fastest time scale).
     #[arg(long, allow_hyphen_values = true)]
     dt: Option<f64>,
-    /// rk4-hermite or method-of-steps.
+    /// rk4-hermite, method-of-steps (Dormand-Prince 5(4)) or method-of-steps-dop853.
     #[arg(long, default_value = "rk4-hermite")]
     method: String,
     /// Relative tolerance of the adaptive method.
