@@ -157,3 +157,36 @@ fn spectral_finder_node_override_is_reported() {
     assert!(res.notes.iter().any(|n| n.contains("N = 16")));
     let _ = Complex64::new(0.0, 0.0);
 }
+
+#[test]
+fn qpmr_splits_the_region_when_refining_alone_does_not_certify() {
+    // s + e^{-s} on (-20, 2, 0, 200) has 32 roots W_k(-1), k = 0..31 (design.md §6). A grid of
+    // step 2 misses most of them; with no refinement allowed, only splitting (which halves the
+    // step in each half) can recover them.
+    let p = Problem::from_quasi_polynomial(s_plus_exp());
+    let region = Region::new(-20.0, 2.0, 0.0, 200.0).unwrap();
+    let coarse = |max_splits| Qpmr {
+        options: QpmrOptions {
+            grid_step: Some(9.0),
+            max_refinements: 0,
+            max_splits,
+            ..Default::default()
+        },
+    };
+    let unsplit = coarse(0).find(&p, &region).unwrap();
+    assert!(!unsplit.certified, "a step of 9 should miss roots");
+    assert_eq!(unsplit.count, Some(32));
+    let split = coarse(6).find(&p, &region).unwrap();
+    assert!(split.certified, "{:?}", split.notes);
+    assert_eq!(split.roots.len(), 32);
+    for k in 0..32 {
+        let w = spectral::lambert_w::lambert_w(k, num_complex::Complex64::new(-1.0, 0.0));
+        assert!(
+            split
+                .roots
+                .iter()
+                .any(|r| (r.value - w).norm() < 1e-12 * (1.0 + w.norm())),
+            "W_{k}(-1) = {w} missing"
+        );
+    }
+}

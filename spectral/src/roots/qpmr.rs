@@ -16,8 +16,11 @@
 //!    [`QpmrOptions::max_seed_move`] grid steps from its seed, or left the region, is dropped;
 //!    duplicates are merged.
 //! 4. The roots are compared with the argument-principle count. On a mismatch the grid step is
-//!    halved, up to [`QpmrOptions::max_refinements`] times; then the result is returned
-//!    uncertified with its [`StopReason`].
+//!    halved, up to [`QpmrOptions::max_refinements`] times. If the counts still disagree, the
+//!    region is split in two across its longer side and each half is solved the same way from
+//!    half the last step, up to [`QpmrOptions::max_splits`] levels; the
+//!    merged roots are counted again on the whole region. A result whose counts never agree is
+//!    returned uncertified with its [`StopReason`], never silently.
 //!
 //! The default step is the 2009 paper's heuristic `ds = pi / (10 tau_max)` (the distance between
 //! asymptotic root chains is about `2 pi / tau_max`), capped at a twentieth of the shorter side
@@ -52,6 +55,8 @@ pub struct QpmrOptions {
     pub grid_step: Option<f64>,
     /// Halvings of the step allowed when the count disagrees.
     pub max_refinements: usize,
+    /// Levels of splitting the region in two when refining alone does not make the counts agree.
+    pub max_splits: usize,
     /// Largest number of grid points held in memory at once (8 bytes each).
     pub max_grid_points: usize,
     /// Largest number of tiles a grid may be split into.
@@ -69,6 +74,7 @@ impl Default for QpmrOptions {
         Self {
             grid_step: None,
             max_refinements: 3,
+            max_splits: 3,
             max_grid_points: 4_000_000,
             max_tiles: 64,
             max_seed_move: 2.0,
@@ -261,6 +267,114 @@ impl RootFinder for Qpmr {
     }
 
     fn find(&self, problem: &Problem, region: &Region) -> Result<RootsResult, SpectralError> {
+        let whole = self.find_once(problem, region)?;
+        if whole.certified
+            || whole.count.is_none()
+            || whole.stop_reason != StopReason::RefinementLimit
+            || self.options.max_splits == 0
+        {
+            return Ok(whole);
+        }
+        self.split(problem, region, whole)
+    }
+}
+
+impl Qpmr {
+    /// Refines by splitting `region` in two across its longer side (see the module docs).
+    fn split(
+        &self,
+        problem: &Problem,
+        region: &Region,
+        whole: RootsResult,
+    ) -> Result<RootsResult, SpectralError> {
+        let start = Instant::now();
+        let q = problem.quasi_polynomial();
+        let opts = &self.options;
+        let first_step = opts
+            .grid_step
+            .unwrap_or_else(|| default_grid_step(q, region));
+        let last_step = first_step * 0.5f64.powi(opts.max_refinements as i32);
+        // Cut slightly off the middle so that a symmetric root pattern does not sit on the cut.
+        let (lower, upper) = if region.width() >= region.height() {
+            let cut = region.re_min + 0.4987 * region.width();
+            (
+                Region {
+                    re_max: cut,
+                    ..*region
+                },
+                Region {
+                    re_min: cut,
+                    ..*region
+                },
+            )
+        } else {
+            let cut = region.im_min + 0.4987 * region.height();
+            (
+                Region {
+                    im_max: cut,
+                    ..*region
+                },
+                Region {
+                    im_min: cut,
+                    ..*region
+                },
+            )
+        };
+        let half = Qpmr {
+            options: QpmrOptions {
+                grid_step: Some(0.5 * last_step),
+                max_splits: opts.max_splits - 1,
+                ..*opts
+            },
+        };
+        let mut stats = whole.stats;
+        let mut notes = whole.notes;
+        notes.push(format!(
+            "counts disagree after {} refinements: split {region} into {lower} and {upper}",
+            opts.max_refinements
+        ));
+        let mut roots = Vec::new();
+        for part in [lower, upper] {
+            let r = half.find(problem, &part)?;
+            stats.absorb(&r.stats);
+            if !r.certified {
+                notes.extend(r.notes.into_iter().map(|n| format!("{part}: {n}")));
+            }
+            roots.extend(r.roots);
+        }
+        let a = assemble(q, region, roots, &opts.argument);
+        stats.evaluations += a.evaluations;
+        notes.extend(a.notes);
+        stats.wall_time_s += start.elapsed().as_secs_f64();
+        if !a.certified {
+            notes.push(format!(
+                "not certified after splitting: argument principle counts {:?}, roots found sum to {}",
+                a.count,
+                a.roots.iter().map(|r| r.multiplicity).sum::<usize>()
+            ));
+        }
+        Ok(RootsResult {
+            method: "qpmr".into(),
+            region: *region,
+            counted_region: a.counted_region,
+            roots: a.roots,
+            count: a.count,
+            certified: a.certified,
+            stats,
+            stop_reason: if a.certified {
+                StopReason::Certified
+            } else if a.count.is_none() {
+                StopReason::CountFailed
+            } else {
+                StopReason::RefinementLimit
+            },
+            notes,
+            chain_bound: whole.chain_bound,
+        })
+    }
+
+    /// One grid, refined by halving the step (module docs, steps 1-4 without splitting).
+    fn find_once(&self, problem: &Problem, region: &Region) -> Result<RootsResult, SpectralError> {
         region.validate()?;
         check_problem(problem, "qpmr")?;
         let start = Instant::now();
