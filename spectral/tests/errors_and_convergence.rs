@@ -161,7 +161,7 @@ fn spectral_finder_node_override_is_reported() {
 #[test]
 fn qpmr_splits_the_region_when_refining_alone_does_not_certify() {
     // s + e^{-s} on (-20, 2, 0, 200) has 32 roots W_k(-1), k = 0..31 (design.md §6). A grid of
-    // step 2 misses most of them; with no refinement allowed, only splitting (which halves the
+    // step 9 misses most of them; with no refinement allowed, only splitting (which halves the
     // step in each half) can recover them.
     let p = Problem::from_quasi_polynomial(s_plus_exp());
     let region = Region::new(-20.0, 2.0, 0.0, 200.0).unwrap();
