@@ -5,7 +5,8 @@
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use spectral::lambert_w::lambert_w;
-use spectral::roots::{newton, newton_on_matrix, NewtonOptions};
+use spectral::roots::newton::newton;
+use spectral::roots::{newton_on_matrix, NewtonOptions};
 use spectral::{DelayedTerm, LinearDelaySystem};
 
 #[test]

@@ -46,7 +46,7 @@ pub mod rightmost;
 pub mod spectral;
 
 pub use argument::{count_roots, ArgumentOptions, RootCount};
-pub use newton::{newton, newton_on_matrix, NewtonFinder, NewtonOptions};
+pub use newton::{newton_on_matrix, NewtonFinder, NewtonOptions};
 pub use qpmr::{Qpmr, QpmrOptions};
 pub use rightmost::{rightmost, rightmost_with_guesses, Rightmost, RightmostOptions};
 pub use spectral::{SpectralFinder, SpectralOptions};
