@@ -685,6 +685,7 @@ fn add_counts(a: Counts, b: Counts) -> Counts {
         steps: a.steps + b.steps,
         rejected_steps: a.rejected_steps + b.rejected_steps,
         fixed_point_iterations: a.fixed_point_iterations + b.fixed_point_iterations,
+        peak_history_steps: a.peak_history_steps.max(b.peak_history_steps),
     }
 }
 

@@ -666,6 +666,7 @@ pub(crate) fn integrate_pair<P: Pair>(
             if t >= t_end {
                 break;
             }
+            counts.peak_history_steps = counts.peak_history_steps.max(dense.steps.len() as u64);
             dense.prune(t - tau_max, &mut cursors);
             // New step size (PI controller): h / fac, fac = err^EXPO1 / err_old^BETA / SAFE.
             let fac = ((P::EXPO1 * ln_e - P::BETA * ln_err_old).exp() / P::SAFE)

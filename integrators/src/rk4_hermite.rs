@@ -254,7 +254,10 @@ impl DdeIntegrator for Rk4Hermite {
             dim,
             history,
         };
-        let mut counts = Counts::default();
+        let mut counts = Counts {
+            peak_history_steps: cap as u64,
+            ..Counts::default()
+        };
         let mut traj = Trajectory::empty(dim, self.name());
 
         let mut xn = vec![0.0; dim];

@@ -25,6 +25,11 @@ pub struct Counts {
     /// Fixed-point iterations of steps with a delay shorter than the step (RK4 with
     /// `iterate_short_delays`), summed over all steps.
     pub fixed_point_iterations: u64,
+    /// The most steps of history held at once to look delayed values up (RK4: the ring buffer,
+    /// `ceil(tau_max / h) + 3`; method of steps: the dense-output steps stored, of which those
+    /// older than `t - tau_max` are dropped in batches of at least 1024). Bounded by the delay,
+    /// not by the length of the simulation.
+    pub peak_history_steps: u64,
 }
 
 /// Cubic Hermite weights `(h00, h10, h01, h11)` at `theta`.

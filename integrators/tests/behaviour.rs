@@ -508,3 +508,60 @@ fn long_runs_with_many_stored_steps_stay_accurate() {
         assert!(rel < 1e-9, "{name}: relative error {rel:e}");
     }
 }
+
+#[test]
+fn history_memory_is_bounded_by_the_delay_not_the_length_of_the_run() {
+    // u' = -e^{-0.2} u(t - 0.2), history e^{-t}; only the final state is output, so the only
+    // memory that could grow with t_end is the history the integrator keeps.
+    struct Decay([f64; 1]);
+    impl integrators::DdeSystem for Decay {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn delays(&self) -> &[f64] {
+            &self.0
+        }
+        fn rhs(&self, _t: f64, _x: &[f64], d: &[&[f64]], dx: &mut [f64]) {
+            dx[0] = -(-0.2f64).exp() * d[0][0];
+        }
+    }
+    let system = Decay([0.2]);
+    let history = integrators::History::function(1, |t, out| out[0] = (-t).exp());
+    let run = |name: &str, t_end: f64| {
+        let options = integrators::IntegratorOptions {
+            dt: 0.01,
+            rtol: 1e-9,
+            atol: 1e-12,
+            output: integrators::Output::Times(vec![t_end]),
+            ..Default::default()
+        };
+        integrators::integrator_by_name(name)
+            .unwrap()
+            .integrate(&system, &history, 0.0, t_end, &options)
+            .unwrap()
+            .counts()
+    };
+    // RK4: a ring of ceil(tau / h) + 3 = 23 samples, for 10 s as for 5000 s (500 000 steps).
+    let short = run("rk4-hermite", 10.0);
+    let long = run("rk4-hermite", 5000.0);
+    assert_eq!(long.steps, 500_000);
+    assert_eq!(short.peak_history_steps, 23);
+    assert_eq!(long.peak_history_steps, 23);
+    // Method of steps: the stored dense output stays at most the live window plus one batch of
+    // 1024 pruned steps, far below the number of steps taken.
+    for name in ["method-of-steps", "method-of-steps-dop853"] {
+        let long = run(name, 5000.0);
+        let window = run(name, 0.2 * 20.0).steps / 20 + 2; // steps per delay, roughly
+        assert!(
+            long.steps > 10 * (1024 + 2 * window),
+            "{name}: {} steps",
+            long.steps
+        );
+        assert!(
+            long.peak_history_steps <= 1024 + 2 * window + 16,
+            "{name}: {} steps held, {} per delay",
+            long.peak_history_steps,
+            window
+        );
+    }
+}
