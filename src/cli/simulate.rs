@@ -45,12 +45,14 @@ pub struct SimulateArgs {
     json: bool,
 }
 
+/// A run that failed (blow-up, a step-size collapse, a fixed point that did not converge) exits
+/// with 1; everything decided by the input alone (including a step too small for the horizon:
+/// `TooManySteps`) with 2.
 fn integrator_error(e: SimulationError) -> CliError {
     match e {
         SimulationError::Integrator(
             IntegratorError::NonFiniteState { .. }
             | IntegratorError::StepSizeTooSmall { .. }
-            | IntegratorError::TooManySteps { .. }
             | IntegratorError::IterationDidNotConverge { .. },
         ) => CliError::failure(e),
         _ => CliError::input(e),
