@@ -55,13 +55,15 @@ pub enum ModelError {
         /// Its upper end.
         max: f64,
     },
-    /// A sweep needs at least two points.
-    #[error("{field}: at least 2 points are needed (found {found})")]
-    TooFewPoints {
+    /// A sweep needs at least two points, and at most a bounded number.
+    #[error("{field}: between 2 and {max} points are needed (found {found})")]
+    PointCount {
         /// The count's name.
         field: String,
         /// The count given.
         found: usize,
+        /// The largest count accepted.
+        max: usize,
     },
 }
 

@@ -325,6 +325,15 @@ fn parse_linear_system(
 ) -> Result<LinearDelaySystem, ProblemError> {
     let a0 = parse_matrix(&raw.a0, "linear_system.a0", None, invalid)?;
     let n = a0.nrows();
+    if n > spectral::linear_system::MAX_EXPANSION_DIM {
+        return Err(invalid(
+            "linear_system.a0".into(),
+            format!(
+                "a {n} x {n} system is larger than the {m} x {m} whose det M(s) can be expanded exactly",
+                m = spectral::linear_system::MAX_EXPANSION_DIM
+            ),
+        ));
+    }
     let mut delayed = Vec::with_capacity(raw.delayed.len());
     for (k, d) in raw.delayed.iter().enumerate() {
         let field = format!("linear_system.delayed[{k}].tau");
@@ -355,6 +364,8 @@ fn model_error(field_prefix: &str, e: ModelError, invalid: &Invalid<'_>) -> Prob
             match field.as_str() {
                 "omega" => format!("{field_prefix}.freq_hz"),
                 "alpha" => format!("{field_prefix}.alpha"),
+                // Overflowed outputs of the tuning laws: caused by the frequency and alpha.
+                "g_p" | "g_v" | "tau" => format!("{field_prefix}.alpha and {field_prefix}.freq_hz"),
                 other => format!("{field_prefix}.params.{other}"),
             }
         }
@@ -362,7 +373,7 @@ fn model_error(field_prefix: &str, e: ModelError, invalid: &Invalid<'_>) -> Prob
             format!("{field_prefix}.branch")
         }
         ModelError::FrequencyChoice => format!("{field_prefix}.freq_hz"),
-        ModelError::InvalidRange { field, .. } | ModelError::TooFewPoints { field, .. } => {
+        ModelError::InvalidRange { field, .. } | ModelError::PointCount { field, .. } => {
             format!("{field_prefix}.{field}")
         }
     };

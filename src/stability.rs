@@ -104,6 +104,12 @@ fn qpmr_abscissa(problem: &Problem) -> Result<Abscissa, SpectralError> {
             reason: format!("the problem is {}, not retarded", problem.delay_type()),
         });
     }
+    if problem.quasi_polynomial().degree() == 0 {
+        return Err(SpectralError::NotApplicable {
+            method: "qpmr abscissa".into(),
+            reason: "a degree-0 retarded quasi-polynomial has no roots".into(),
+        });
+    }
     let finder = Qpmr::default();
     let mut notes = Vec::new();
     let mut evaluations = 0;

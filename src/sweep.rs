@@ -286,6 +286,9 @@ pub fn grid(wbar_min: f64, wbar_max: f64, points: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The most points a sweep takes (a million certified roots: tens of seconds).
+pub const MAX_POINTS: usize = 1_000_000;
+
 fn validate(
     params: &Parameters,
     alpha: f64,
@@ -314,10 +317,11 @@ fn validate(
             max: wbar_max,
         });
     }
-    if points < 2 {
-        return Err(ModelError::TooFewPoints {
+    if !(2..=MAX_POINTS).contains(&points) {
+        return Err(ModelError::PointCount {
             field: "points".into(),
             found: points,
+            max: MAX_POINTS,
         });
     }
     if branch == 0 {

@@ -83,6 +83,19 @@ pub struct Tuning {
 }
 
 impl Tuning {
+    /// Fails when a gain or the delay overflowed (extreme frequencies or `alpha`).
+    fn check_finite(&self) -> Result<(), ModelError> {
+        for (field, value) in [("g_p", self.g_p), ("g_v", self.g_v), ("tau", self.tau)] {
+            if !value.is_finite() {
+                return Err(ModelError::NonFinite {
+                    field: field.into(),
+                    value,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The tuned frequency in Hz.
     pub fn freq_hz(&self) -> f64 {
         self.omega / (2.0 * PI)
@@ -136,7 +149,7 @@ pub fn classical(params: &Parameters, omega: f64, branch: u32) -> Result<Tuning,
     check_frequency(omega)?;
     let detuning = params.k_a - params.j_a * omega * omega;
     let (g, tau) = velocity_gain_and_delay(params, detuning, omega, branch)?;
-    Ok(Tuning {
+    let t = Tuning {
         variant: Variant::Classical,
         omega,
         g_p: 0.0,
@@ -144,7 +157,9 @@ pub fn classical(params: &Parameters, omega: f64, branch: u32) -> Result<Tuning,
         tau,
         branch,
         alpha: 1.0,
-    })
+    };
+    t.check_finite()?;
+    Ok(t)
 }
 
 /// Extended DR tuned at `omega` [rad/s] with parameter `alpha` on branch `branch` (eqs. 9-11).
@@ -170,7 +185,7 @@ pub fn extended(
     // subtraction, so that alpha = 1 gives exactly g_v = b_a and tau = 2 pi (l - 1) / w.
     let detuning = (alpha - 1.0) * params.j_a * omega * omega;
     let (g_v, tau) = velocity_gain_and_delay(params, detuning, omega, branch)?;
-    Ok(Tuning {
+    let t = Tuning {
         variant: Variant::Extended,
         omega,
         g_p,
@@ -178,7 +193,9 @@ pub fn extended(
         tau,
         branch,
         alpha,
-    })
+    };
+    t.check_finite()?;
+    Ok(t)
 }
 
 /// The passive absorber (no feedback), described at frequency `omega` for reporting.

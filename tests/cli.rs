@@ -433,3 +433,94 @@ fn simulate_rejects_bad_input_with_status_2() {
         );
     }
 }
+
+/// Inputs found in review to panic, hang or exhaust memory: each now ends with a typed error
+/// (status 2) or an honest uncertified answer, and never a panic.
+#[test]
+fn extreme_inputs_end_in_typed_errors_not_panics() {
+    let dir = std::env::temp_dir().join(format!("dde-cli-extreme-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let huge_coefficients = file(
+        "huge.toml",
+        "[quasi_polynomial]\ndelays = [0.0, 1.0]\ncoefficients = [[1e308, 1.0], [1e308]]\n",
+    );
+    let huge_delay = file(
+        "huge_delay.toml",
+        "[quasi_polynomial]\ndelays = [0.0, 1e300]\ncoefficients = [[0.0, 1.0], [1.0]]\n",
+    );
+    let huge_alpha = file(
+        "alpha.toml",
+        "[resonator]\nvariant = \"extended\"\nfreq_hz = 30.0\nalpha = 1e308\n",
+    );
+    let rows: Vec<String> = (0..32)
+        .map(|i| {
+            let row: Vec<String> = (0..32)
+                .map(|j| if i == j { "-1.0".into() } else { "0.0".into() })
+                .collect();
+            format!("[{}]", row.join(", "))
+        })
+        .collect();
+    let big = file(
+        "big.toml",
+        &format!("[linear_system]\na0 = [{}]\n", rows.join(", ")),
+    );
+    let scalar = "docs/examples/retarded_scalar.toml";
+    let cases: Vec<Vec<&str>> = vec![
+        vec![
+            "roots",
+            scalar,
+            "--region",
+            "-1e308,1e308,0,1",
+            "--method",
+            "qpmr",
+        ],
+        vec![
+            "roots",
+            scalar,
+            "--region",
+            "0,5e-324,0,1",
+            "--method",
+            "qpmr",
+        ],
+        vec!["roots", scalar, "--region", "-1,1,0,5e6"],
+        vec!["abscissa", &huge_coefficients],
+        vec!["abscissa", &huge_coefficients, "--method", "qpmr"],
+        vec!["abscissa", &huge_delay, "--method", "qpmr"],
+        vec!["show", &huge_alpha],
+        vec![
+            "tune",
+            "--variant",
+            "extended",
+            "--freq-hz",
+            "30",
+            "--alpha",
+            "1e308",
+        ],
+        vec!["show", &big],
+        vec![
+            "sweep",
+            "--variant",
+            "extended",
+            "--wbar",
+            "0.5,1.5,18446744073709551615",
+        ],
+    ];
+    for args in &cases {
+        let out = dde(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    }
+    // Regions whose argument-principle sampling would not fit the budget: an uncertified answer.
+    for region in ["0,5e-324,0,1", "-1,1,0,1e308"] {
+        let v = json(&[
+            "roots", scalar, "--region", region, "--method", "spectral", "--json",
+        ]);
+        assert_eq!(v["certified"], false, "{region}");
+    }
+}

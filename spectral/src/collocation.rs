@@ -289,18 +289,46 @@ fn real_eigenvalues(m: &Mat<f64>) -> Result<Vec<Complex64>, SpectralError> {
         .collect())
 }
 
+/// The largest collocation-matrix entry handed to the eigensolver (its products must not
+/// overflow).
+pub const MAX_ENTRY: f64 = 1e150;
+
 /// All `n (N + 1)` eigenvalues of [`generator_matrix`]`(system, nodes)`, in no particular order
 /// (complex ones come in conjugate pairs). Only those well inside the resolved range
 /// approximate characteristic roots; see the module docs on spurious eigenvalues.
 ///
 /// # Errors
 /// Those of [`generator_matrix`], and [`SpectralError::NotApplicable`] if the QR iteration does
-/// not converge.
+/// not converge, or when an entry is not finite or above [`MAX_ENTRY`].
 pub fn generator_eigenvalues(
     system: &LinearDelaySystem,
     nodes: usize,
 ) -> Result<Vec<Complex64>, SpectralError> {
     let m = generator_matrix(system, nodes)?;
+    // Entries overflow for extreme systems (e.g. coefficients near f64::MAX), and the
+    // eigensolver's own products overflow well before f64::MAX: it must see neither.
+    let mut largest = 0.0f64;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            let v = m[(i, j)];
+            if !v.is_finite() {
+                return Err(SpectralError::NonFinite {
+                    what: format!("entry ({i}, {j}) of the collocation matrix (N = {nodes})"),
+                    value: v,
+                });
+            }
+            largest = largest.max(v.abs());
+        }
+    }
+    if largest > MAX_ENTRY {
+        return Err(SpectralError::NotApplicable {
+            method: "spectral collocation".into(),
+            reason: format!(
+                "the collocation matrix has entries up to {largest:.3e} (above {MAX_ENTRY:.0e}); \
+                 rescale time or the coefficients"
+            ),
+        });
+    }
     real_eigenvalues(&m)
 }
 

@@ -23,6 +23,10 @@ use num_complex::Complex64;
 use crate::error::{check_finite, SpectralError};
 use crate::quasi_polynomial::{exp_neg, QuasiPolynomial, DELAY_MERGE_TOLERANCE};
 
+/// The largest state dimension for [`LinearDelaySystem::characteristic_quasi_polynomial`]: the
+/// exact expansion takes `O(2^n n)` products of multivariate polynomials (seconds at `n = 16`).
+pub const MAX_EXPANSION_DIM: usize = 16;
+
 /// One delayed term `A_k x(t - tau_k)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DelayedTerm {
@@ -55,6 +59,7 @@ impl LinearDelaySystem {
                 cols: a0.ncols(),
             });
         }
+
         for (idx, &v) in a0.iter().enumerate() {
             check_finite(|| format!("A0[{}][{}]", idx % n, idx / n), v)?;
         }
@@ -161,8 +166,16 @@ impl LinearDelaySystem {
     }
 
     /// The exact expansion of `det M(s)` as a quasi-polynomial (see the module docs).
+    ///
+    /// # Panics
+    /// When the dimension exceeds [`MAX_EXPANSION_DIM`] (callers taking user input check it
+    /// first, as the problem-file parser does).
     pub fn characteristic_quasi_polynomial(&self) -> QuasiPolynomial {
         let n = self.dim();
+        assert!(
+            n <= MAX_EXPANSION_DIM,
+            "det M(s) expansion of a {n} x {n} system: at most {MAX_EXPANSION_DIM}"
+        );
         let k = self.delayed.len();
         // Entry (i, j) of M as a list of (monomial, coefficient); a monomial is the exponent of s
         // followed by the exponents of z_1..z_K.

@@ -151,14 +151,10 @@ pub fn count_roots(
                     if moves >= options.max_edge_moves {
                         return Err(CountError::EdgeOnRoot(EDGE_NAMES[e].into()));
                     }
+                    // Only outward: the counted rectangle always contains the one asked for, so a
+                    // root between the old and the new edge is counted (and must be found), never
+                    // silently left out. Each further move is farther.
                     let d = options.edge_move * size * 10f64.powi((moves / 2) as i32);
-                    // Alternate outward and (after the first two tries) inward moves.
-                    let sign = if moves % 2 == 0 || moves < 2 {
-                        1.0
-                    } else {
-                        -1.0
-                    };
-                    let d = sign * d;
                     match e {
                         0 => r.im_min -= d,
                         1 => r.re_max += d,
@@ -167,10 +163,8 @@ pub fn count_roots(
                     }
                     moves += 1;
                     notes.push(format!(
-                        "edge moved: a root lies on or near the {} edge; moved it {} by {:.3e}",
-                        EDGE_NAMES[e],
-                        if sign > 0.0 { "outward" } else { "inward" },
-                        d.abs()
+                        "edge moved: a root lies on or near the {} edge; moved it outward by {:.3e}",
+                        EDGE_NAMES[e], d
                     ));
                     continue 'attempt;
                 }
@@ -202,7 +196,13 @@ fn edge_phase(
     evaluations: &mut u64,
 ) -> EdgeOutcome {
     let len = (b - a).norm();
-    let n0 = ((len / step).ceil() as usize).max(1);
+    // The first pass alone must fit the sample budget (a zero or denormal step, or an edge of
+    // astronomical length, would otherwise loop or exhaust memory).
+    let first_pass = len / step;
+    if step.is_nan() || step <= 0.0 || !first_pass.is_finite() || first_pass > budget as f64 {
+        return EdgeOutcome::Budget;
+    }
+    let n0 = (first_pass.ceil() as usize).max(1);
     let start_evals = *evaluations;
     let dir = b - a;
     // (h, the logarithmic derivative h'/h times the edge vector) at parameter t.

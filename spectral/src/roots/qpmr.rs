@@ -115,8 +115,17 @@ impl Grid {
         let margin = 3.0 * ds;
         let x0 = region.re_min - margin;
         let y0 = region.im_min - margin;
-        let nx = ((region.width() + 2.0 * margin) / ds).ceil() as usize + 1;
-        let ny = ((region.height() + 2.0 * margin) / ds).ceil() as usize + 1;
+        // A line count that does not fit (a step of zero or near it, a huge region) becomes a
+        // sentinel far over any budget, so that the budget check rejects it with a typed error.
+        let lines = |extent: f64| {
+            let n = ((extent + 2.0 * margin) / ds).ceil();
+            if n.is_finite() && n < 1e12 {
+                n as usize + 1
+            } else {
+                1 << 40
+            }
+        };
+        let (nx, ny) = (lines(region.width()), lines(region.height()));
         Self { x0, y0, ds, nx, ny }
     }
 
@@ -328,14 +337,27 @@ impl Qpmr {
             },
         };
         let mut stats = whole.stats;
-        let mut notes = whole.notes;
+        let mut notes = whole.notes.clone();
         notes.push(format!(
             "counts disagree after {} refinements: split {region} into {lower} and {upper}",
             opts.max_refinements
         ));
         let mut roots = Vec::new();
         for part in [lower, upper] {
-            let r = half.find(problem, &part)?;
+            let r = match half.find(problem, &part) {
+                Ok(r) => r,
+                Err(SpectralError::MemoryBudget { what, needed, .. }) => {
+                    // The finer grid does not fit: keep the unsplit (uncertified) answer.
+                    let mut whole = whole;
+                    whole.notes = notes;
+                    whole.notes.push(format!(
+                        "stopped splitting: {what} would need {needed} bytes, over the budget"
+                    ));
+                    whole.stop_reason = StopReason::BudgetExhausted;
+                    return Ok(whole);
+                }
+                Err(e) => return Err(e),
+            };
             stats.absorb(&r.stats);
             if !r.certified {
                 notes.extend(r.notes.into_iter().map(|n| format!("{part}: {n}")));
