@@ -556,13 +556,14 @@ impl Context {
             guesses: guesses.clone(),
         };
         let solver = BrentRoot::new(a, b, self.options.end_tolerance);
-        let res = Executor::new(cost, solver)
+        // A failed refinement (an abscissa that could not be computed inside the bracket)
+        // leaves this end at the grid point, unconfirmed, rather than failing the whole sweep.
+        let Ok(res) = Executor::new(cost, solver)
             .configure(|s| s.max_iters(200))
             .run()
-            .map_err(|e| Error::Solver {
-                context: format!("Brent on the abscissa in wbar [{a}, {b}]"),
-                message: e.to_string(),
-            })?;
+        else {
+            return Ok(at_grid(EndKind::Uncertified, p_out.wbar));
+        };
         let brent_evaluations = res
             .state()
             .get_func_counts()
