@@ -120,4 +120,12 @@ pub enum Error {
     /// An error of the spectral crate.
     #[error(transparent)]
     Spectral(#[from] spectral::SpectralError),
+    /// A one-dimensional solver (argmin) failed.
+    #[error("{context}: {message}")]
+    Solver {
+        /// What was being solved.
+        context: String,
+        /// The solver's message.
+        message: String,
+    },
 }
