@@ -626,6 +626,20 @@ pub(crate) struct Assembled {
     pub evaluations: u64,
 }
 
+impl Assembled {
+    /// Why a finder that stops with this assembly stopped: certified, no count, or a count the
+    /// roots do not match.
+    pub fn stop_reason(&self) -> StopReason {
+        if self.certified {
+            StopReason::Certified
+        } else if self.count.is_none() {
+            StopReason::CountFailed
+        } else {
+            StopReason::RefinementLimit
+        }
+    }
+}
+
 /// Counts roots in `region` and compares with `roots` (which are filtered to the counted region).
 pub(crate) fn assemble(
     q: &QuasiPolynomial,

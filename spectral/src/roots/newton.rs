@@ -27,8 +27,7 @@ use num_complex::Complex64;
 use super::argument::count_in_disc;
 use super::eval::derivatives;
 use super::{
-    assemble, check_problem, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult,
-    Stats, StopReason,
+    assemble, check_problem, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult, Stats,
 };
 use crate::error::SpectralError;
 use crate::quasi_polynomial::QuasiPolynomial;
@@ -387,19 +386,14 @@ impl RootFinder for NewtonFinder {
             a = assemble(q, region, roots, &self.argument);
         }
         stats.evaluations += a.evaluations;
+        let stop_reason = a.stop_reason();
         notes.extend(a.notes);
         stats.wall_time_s = start.elapsed().as_secs_f64();
         Ok(RootsResult {
             method: "newton".into(),
             region: *region,
             counted_region: a.counted_region,
-            stop_reason: if a.certified {
-                StopReason::Certified
-            } else if a.count.is_none() {
-                StopReason::CountFailed
-            } else {
-                StopReason::RefinementLimit
-            },
+            stop_reason,
             roots: a.roots,
             count: a.count,
             certified: a.certified,

@@ -365,6 +365,7 @@ impl Qpmr {
             roots.extend(r.roots);
         }
         let a = assemble(q, region, roots, &opts.argument);
+        let stop_reason = a.stop_reason();
         stats.evaluations += a.evaluations;
         notes.extend(a.notes);
         stats.wall_time_s += start.elapsed().as_secs_f64();
@@ -383,13 +384,7 @@ impl Qpmr {
             count: a.count,
             certified: a.certified,
             stats,
-            stop_reason: if a.certified {
-                StopReason::Certified
-            } else if a.count.is_none() {
-                StopReason::CountFailed
-            } else {
-                StopReason::RefinementLimit
-            },
+            stop_reason,
             notes,
             chain_bound: whole.chain_bound,
         })
@@ -476,18 +471,12 @@ impl Qpmr {
                 ));
             }
             let a = assemble(q, region, roots, &opts.argument);
+            let stop_reason = a.stop_reason();
             stats.evaluations += a.evaluations;
             if a.certified || refinement >= opts.max_refinements || a.count.is_none() {
                 let mut notes = notes;
                 notes.extend(a.notes);
                 stats.wall_time_s = start.elapsed().as_secs_f64();
-                let stop_reason = if a.certified {
-                    StopReason::Certified
-                } else if a.count.is_none() {
-                    StopReason::CountFailed
-                } else {
-                    StopReason::RefinementLimit
-                };
                 if !a.certified {
                     notes.push(format!(
                         "not certified: argument principle counts {:?}, roots found sum to {} (grid step {ds:.3e})",

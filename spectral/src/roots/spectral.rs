@@ -22,9 +22,7 @@ use std::time::Instant;
 use num_complex::Complex64;
 
 use super::newton::{polish_all, NewtonOptions};
-use super::{
-    assemble, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult, Stats, StopReason,
-};
+use super::{assemble, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult, Stats};
 use crate::collocation::{default_nodes, generator_eigenvalues};
 use crate::error::SpectralError;
 use crate::quasi_polynomial::DelayType;
@@ -107,6 +105,7 @@ impl RootFinder for SpectralFinder {
             let unconverged = starts.len() - polished.len();
             let roots: Vec<Root> = polished.into_iter().map(|(_, r)| r).collect();
             let a = assemble(q, region, roots, &self.options.argument);
+            let stop_reason = a.stop_reason();
             stats.evaluations += a.evaluations;
             let found: usize = a.roots.iter().map(|r| r.multiplicity).sum();
             let can_retry = attempt < self.options.certify_retries
@@ -129,13 +128,7 @@ impl RootFinder for SpectralFinder {
                     method: "spectral".into(),
                     region: *region,
                     counted_region: a.counted_region,
-                    stop_reason: if a.certified {
-                        StopReason::Certified
-                    } else if a.count.is_none() {
-                        StopReason::CountFailed
-                    } else {
-                        StopReason::RefinementLimit
-                    },
+                    stop_reason,
                     roots: a.roots,
                     count: a.count,
                     certified: a.certified,
