@@ -1,20 +1,22 @@
 //! Spectral abscissa (the real part of the rightmost characteristic root) by two independent
 //! methods, each certified by the argument principle.
 //!
-//! - [`AbscissaMethod::Spectral`]: `spectral::roots::rightmost`: candidates from a small
-//!   Chebyshev collocation of the infinitesimal generator (or from guesses), polished by Newton;
-//!   certified when the argument-principle count in `[c, R(c)] x [0, R(c)]` equals the roots
-//!   found there, where `R(c)` bounds `|s|` for every root with `Re s >= c`.
-//! - [`AbscissaMethod::Qpmr`]: QPmR on the same kind of rectangle, with no collocation: start at
-//!   `c = 0` and move `c` left until the rectangle holds a root; QPmR's own argument-principle
-//!   check certifies the roots it returns.
+//! Both run `spectral::roots::rightmost`, which certifies a set of candidate roots by the
+//! argument-principle count in `[c, R(c)] x [-R(c), R(c)]`, where `R(c)` bounds `|s|` for every
+//! root with `Re s >= c`, and decides the verdict from the abscissa and its error bound. They
+//! differ in where the candidates come from:
+//! - [`AbscissaMethod::Spectral`]: a small Chebyshev collocation of the infinitesimal generator
+//!   (or the guesses), polished by Newton;
+//! - [`AbscissaMethod::Qpmr`]: QPmR on rectangles `[c, R(c)] x [0, R(c)]`, `c` moving left from
+//!   0 until one holds a root; no collocation.
 //!
-//! The two share only the quasi-polynomial and the modulus bound, so their agreement confirms a
-//! result (the stable-interval ends of a sweep are checked that way).
+//! Their candidates are independent, so their agreement confirms a result (the stable-interval
+//! ends of a sweep are checked that way); the verdict rule is the same for both, so they cannot
+//! disagree on a verdict by rounding.
 
 use num_complex::Complex64;
-use spectral::roots::rightmost::{rightmost_with_guesses, root_modulus_bound, RightmostOptions};
-use spectral::roots::{Problem, Qpmr, Region, Root, RootFinder};
+use spectral::roots::rightmost::{rightmost_with_guesses, CandidateSource, RightmostOptions};
+use spectral::roots::{Problem, Region, Root};
 use spectral::SpectralError;
 
 /// Which method computes the abscissa.
@@ -30,26 +32,37 @@ impl std::str::FromStr for AbscissaMethod {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
-            "auto" | "spectral" | "newton" => Ok(AbscissaMethod::Spectral),
+            "auto" | "spectral" => Ok(AbscissaMethod::Spectral),
             "qpmr" => Ok(AbscissaMethod::Qpmr),
             other => Err(format!(
-                "unknown method `{other}` (expected auto, spectral, newton or qpmr)"
+                "unknown method `{other}` (expected auto, spectral or qpmr)"
             )),
         }
     }
 }
 
-/// A spectral abscissa with its certificate.
+/// A spectral abscissa with its certificate (see `spectral::roots::rightmost`).
 #[derive(Debug, Clone)]
 pub struct Abscissa {
-    /// `max Re s` over the roots.
+    /// `max Re s` over the roots (for a neutral problem, the strong spectral abscissa).
     pub abscissa: f64,
-    /// The rightmost root (upper half-plane member of a conjugate pair).
-    pub rightmost: Root,
+    /// The true abscissa lies within this distance of `abscissa`.
+    pub abscissa_error: f64,
+    /// The rightmost root (upper half-plane member of a conjugate pair); `None` for a neutral
+    /// problem whose abscissa is its chain bound.
+    pub rightmost: Option<Root>,
     /// True when an argument-principle count confirmed that no root lies further right.
     pub certified: bool,
-    /// `Some(abscissa < 0)` when certified, `None` when unknown.
+    /// The verdict: `Some(true)` stable, `Some(false)` not, `None` undecided.
     pub stable: Option<bool>,
+    /// Why `stable` is what it is.
+    pub verdict: String,
+    /// The rectangle `[c, R] x [-R, R]` whose count certifies the result.
+    pub certification_region: Region,
+    /// Its argument-principle count (conjugates included), when it could be computed.
+    pub count: Option<usize>,
+    /// A neutral problem's chain bound `c_D` (a rigorous upper bound) and whether it is exact.
+    pub chain_bound: Option<(f64, bool)>,
     /// Roots located on the way (for warm starts of a sweep).
     pub located: Vec<Root>,
     /// Characteristic-function evaluations.
@@ -60,16 +73,15 @@ pub struct Abscissa {
     pub notes: Vec<String>,
 }
 
-/// The certified spectral abscissa of a retarded problem.
+/// The certified spectral abscissa of a retarded or neutral problem.
 ///
 /// # Errors
-/// A neutral or advanced problem, or a failure of the underlying finder.
+/// An advanced problem, or a failure of the underlying finder.
 pub fn abscissa(problem: &Problem, method: AbscissaMethod) -> Result<Abscissa, SpectralError> {
     abscissa_with_guesses(problem, method, &[])
 }
 
-/// As [`abscissa`], starting the spectral method from `guesses` (e.g. the previous point of a
-/// sweep); QPmR ignores them.
+/// As [`abscissa`], starting Newton from `guesses` (e.g. the previous point of a sweep).
 ///
 /// # Errors
 /// As [`abscissa`].
@@ -78,77 +90,31 @@ pub fn abscissa_with_guesses(
     method: AbscissaMethod,
     guesses: &[Complex64],
 ) -> Result<Abscissa, SpectralError> {
-    match method {
-        AbscissaMethod::Spectral => {
-            let r = rightmost_with_guesses(problem, guesses, &RightmostOptions::default())?;
-            Ok(Abscissa {
-                abscissa: r.abscissa,
-                rightmost: r.rightmost,
-                certified: r.certified,
-                stable: r.stable,
-                located: r.located,
-                evaluations: r.stats.evaluations,
-                wall_time_s: r.stats.wall_time_s,
-                notes: r.notes,
-            })
-        }
-        AbscissaMethod::Qpmr => qpmr_abscissa(problem),
-    }
-}
-
-fn qpmr_abscissa(problem: &Problem) -> Result<Abscissa, SpectralError> {
-    let start = std::time::Instant::now();
-    if problem.delay_type() != spectral::DelayType::Retarded {
-        return Err(SpectralError::NotApplicable {
-            method: "qpmr abscissa".into(),
-            reason: format!("the problem is {}, not retarded", problem.delay_type()),
-        });
-    }
-    if problem.quasi_polynomial().degree() == 0 {
-        return Err(SpectralError::NotApplicable {
-            method: "qpmr abscissa".into(),
-            reason: "a degree-0 retarded quasi-polynomial has no roots".into(),
-        });
-    }
-    let finder = Qpmr::default();
-    let mut notes = Vec::new();
-    let mut evaluations = 0;
-    let mut c = 0.0f64;
-    let mut all_certified = true;
-    for _ in 0..60 {
-        let r = root_modulus_bound(problem, c);
-        let top = r * (1.0 + 1e-6) + 1e-6;
-        let region = Region::new(c, top.max(c + 1e-3), 0.0, top.max(1e-3))?;
-        let res = finder.find(problem, &region)?;
-        evaluations += res.stats.evaluations;
-        all_certified &= res.certified;
-        notes.push(format!(
-            "qpmr on {region}: {} roots, count {:?}, {}",
-            res.roots.len(),
-            res.count,
-            res.stop_reason
-        ));
-        if let Some(best) = res
-            .roots
-            .iter()
-            .copied()
-            .max_by(|a, b| a.value.re.total_cmp(&b.value.re))
-        {
-            return Ok(Abscissa {
-                abscissa: best.value.re,
-                rightmost: best,
-                certified: all_certified,
-                stable: all_certified.then_some(best.value.re < 0.0),
-                located: res.roots,
-                evaluations,
-                wall_time_s: start.elapsed().as_secs_f64(),
-                notes,
-            });
-        }
-        c -= c.abs().max(1.0);
-    }
-    Err(SpectralError::NotApplicable {
-        method: "qpmr abscissa".into(),
-        reason: format!("no root found with Re s >= {c}"),
+    let options = RightmostOptions {
+        source: match method {
+            AbscissaMethod::Spectral => CandidateSource::Collocation,
+            AbscissaMethod::Qpmr => CandidateSource::Qpmr,
+        },
+        ..RightmostOptions::default()
+    };
+    let guesses = match method {
+        AbscissaMethod::Spectral => guesses,
+        AbscissaMethod::Qpmr => &[],
+    };
+    let r = rightmost_with_guesses(problem, guesses, &options)?;
+    Ok(Abscissa {
+        abscissa: r.abscissa,
+        abscissa_error: r.abscissa_error,
+        rightmost: r.rightmost,
+        certified: r.certified,
+        stable: r.stable,
+        verdict: r.verdict,
+        certification_region: r.certification_region,
+        count: r.count,
+        chain_bound: r.chain_bound,
+        located: r.located,
+        evaluations: r.stats.evaluations,
+        wall_time_s: r.stats.wall_time_s,
+        notes: r.notes,
     })
 }

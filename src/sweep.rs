@@ -375,7 +375,7 @@ pub fn sweep_with_options(
                             omega,
                             tau,
                             abscissa: Some(a.abscissa),
-                            rightmost: Some(a.rightmost.value),
+                            rightmost: a.rightmost.map(|r| r.value),
                             certified: a.certified,
                             stable: a.stable,
                             warm_started: warm,
@@ -578,7 +578,7 @@ impl Context {
         let crossing_root = self
             .abscissa(end, AbscissaMethod::Spectral, &guesses)?
             .ok()
-            .map(|a| a.rightmost.value);
+            .and_then(|a| a.rightmost.map(|r| r.value));
         // Both methods, just inside and just outside.
         let dir = if p_out.wbar > p_in.wbar { 1.0 } else { -1.0 };
         let d = self.options.confirm_offset;
@@ -650,7 +650,7 @@ impl Context {
         let crossing_root = self
             .abscissa(good, AbscissaMethod::Spectral, &[])?
             .ok()
-            .map(|a| a.rightmost.value);
+            .and_then(|a| a.rightmost.map(|r| r.value));
         Ok(IntervalEnd {
             wbar: good,
             kind: EndKind::BranchEnd,

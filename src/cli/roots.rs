@@ -93,6 +93,22 @@ fn parse_region(text: &str) -> Result<Region, CliError> {
     Region::new(v[0], v[1], v[2], v[3]).map_err(CliError::input)
 }
 
+/// One root: value, residual, multiplicity, error bound, and for a cluster its radius.
+fn root_json(r: &spectral::Root) -> Value {
+    json!({
+        "re": r.value.re,
+        "im": r.value.im,
+        "residual": r.residual,
+        "multiplicity": r.multiplicity,
+        "error": r.error,
+        "cluster_radius": (r.multiplicity > 1).then_some(r.error),
+    })
+}
+
+fn region_json(r: &Region) -> Value {
+    json!([r.re_min, r.re_max, r.im_min, r.im_max])
+}
+
 fn stats_json(s: &spectral::roots::Stats) -> Value {
     json!({
         "wall_time_s": s.wall_time_s,
@@ -126,12 +142,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
             .roots
             .iter()
             .map(|r| {
-                json!({
-                    "re": r.value.re,
-                    "im": r.value.im,
-                    "residual": r.residual,
-                    "multiplicity": r.multiplicity,
-                })
+                root_json(r)
             })
             .collect();
         let v = json!({
@@ -149,6 +160,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
             "certified": result.certified,
             "stop_reason": result.stop_reason.to_string(),
             "chain_bound": result.chain_bound,
+            "chain_bound_exact": spectral::roots::chain_bound(rp.quasi_polynomial()).map(|c| c.1),
             "notes": result.notes,
             "stats": stats_json(&result.stats),
         });
@@ -170,10 +182,11 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         ),
         format!("stopped    {}", result.stop_reason),
     ];
-    if let Some(c) = result.chain_bound {
+    if let Some((c, exact)) = spectral::roots::chain_bound(rp.quasi_polynomial()) {
         out.push(format!(
-            "c_D        {} (neutral root chains approach Re s = c_D)",
-            fmt_num(c)
+            "c_D        {} ({}: every neutral root chain has Re s <= c_D)",
+            fmt_num(c),
+            if exact { "exact" } else { "rigorous upper bound" }
         ));
     }
     out.push(format!(
@@ -185,13 +198,13 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         out.push(format!("note       {n}"));
     }
     out.push(format!(
-        "{:>24} {:>24} {:>10} {:>4}",
-        "re", "im", "residual", "mult"
+        "{:>24} {:>24} {:>10} {:>4} {:>10}",
+        "re", "im", "residual", "mult", "error"
     ));
     for r in &result.roots {
         out.push(format!(
-            "{:>24.15e} {:>24.15e} {:>10.1e} {:>4}",
-            r.value.re, r.value.im, r.residual, r.multiplicity
+            "{:>24.15e} {:>24.15e} {:>10.1e} {:>4} {:>10.1e}",
+            r.value.re, r.value.im, r.residual, r.multiplicity, r.error
         ));
     }
     Ok(out.join("\n"))
@@ -207,10 +220,15 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
             "file": problem.path.display().to_string(),
             "method": args.method,
             "abscissa": a.abscissa,
-            "rightmost": {"re": a.rightmost.value.re, "im": a.rightmost.value.im,
-                          "residual": a.rightmost.residual, "multiplicity": a.rightmost.multiplicity},
+            "abscissa_error": a.abscissa_error,
+            "rightmost": a.rightmost.as_ref().map(root_json),
             "certified": a.certified,
             "stable": a.stable,
+            "verdict": a.verdict,
+            "certification_region": region_json(&a.certification_region),
+            "count": a.count,
+            "chain_bound": a.chain_bound.map(|c| c.0),
+            "chain_bound_exact": a.chain_bound.map(|c| c.1),
             "notes": a.notes,
             "stats": {"wall_time_s": a.wall_time_s, "evaluations": a.evaluations},
         });
@@ -218,21 +236,34 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
     }
     let stable = match a.stable {
         Some(true) => "stable",
-        Some(false) => "unstable",
-        None => "unknown (not certified)",
+        Some(false) => "not stable",
+        None => "undecided",
     };
-    let mut out = vec![
-        format!("abscissa   {:.15e}", a.abscissa),
-        format!(
-            "rightmost  {:.15e} {} {:.15e}i",
-            a.rightmost.value.re,
-            if a.rightmost.value.im < 0.0 { '-' } else { '+' },
-            a.rightmost.value.im.abs()
-        ),
-        format!("certified  {}", a.certified),
-        format!("stability  {stable}"),
-        format!("time       {} s", fmt_num(a.wall_time_s)),
-    ];
+    let mut out = vec![format!(
+        "abscissa   {:.15e} +- {:.1e}",
+        a.abscissa, a.abscissa_error
+    )];
+    match &a.rightmost {
+        Some(r) => out.push(format!(
+            "rightmost  {:.15e} {} {:.15e}i (multiplicity {}, error {:.1e})",
+            r.value.re,
+            if r.value.im < 0.0 { '-' } else { '+' },
+            r.value.im.abs(),
+            r.multiplicity,
+            r.error
+        )),
+        None => out.push("rightmost  none right of the neutral chain bound".to_string()),
+    }
+    if let Some((c, exact)) = a.chain_bound {
+        out.push(format!(
+            "c_D        {} ({})",
+            fmt_num(c),
+            if exact { "exact" } else { "rigorous upper bound" }
+        ));
+    }
+    out.push(format!("certified  {}", a.certified));
+    out.push(format!("stability  {stable} ({})", a.verdict));
+    out.push(format!("time       {} s", fmt_num(a.wall_time_s)));
     for n in &a.notes {
         out.push(format!("note       {n}"));
     }

@@ -61,6 +61,7 @@ pub fn build() -> Result<Figure, FigureError> {
         )
         .map_err(err)?
         .rightmost
+        .ok_or_else(|| err("a retarded problem has a rightmost root"))?
         .value;
         let points: Vec<(f64, f64)> = (2..=24)
             .step_by(2)

@@ -184,6 +184,103 @@ pub fn count_roots(
     }
 }
 
+/// The number of roots of `q` (real coefficients) in the closed rectangle
+/// `[re_min, re_max] x [-im_top, im_top]`, symmetric about the real axis, from the argument
+/// along its upper half only.
+///
+/// With real coefficients `h(conj s) = conj h(s)`, so the change of argument along the lower
+/// half of the boundary equals that along the upper half, the path
+/// `re_max -> re_max + i im_top -> re_min + i im_top -> re_min`, whose ends are real, where `h`
+/// is real: the count is that change divided by `pi`. No edge runs along the real axis, so real
+/// roots need no edge moves; an end on a real root moves that edge outward, as in
+/// [`count_roots`]. The returned region is the symmetric rectangle actually counted.
+///
+/// # Errors
+/// As [`count_roots`].
+pub fn count_roots_symmetric(
+    q: &QuasiPolynomial,
+    re_min: f64,
+    re_max: f64,
+    im_top: f64,
+    options: &ArgumentOptions,
+) -> Result<RootCount, CountError> {
+    let (mut c, mut right, mut top) = (re_min, re_max, im_top);
+    let size = (right - c).max(top);
+    if !(size > 0.0) || !size.is_finite() || !(right > c) || !(top > 0.0) {
+        return Err(CountError::NotInteger(f64::NAN));
+    }
+    let tau_max = q.max_delay();
+    let mut notes = Vec::new();
+    let mut evaluations = 0u64;
+    let mut moves = 0usize;
+    'attempt: loop {
+        let corners = [
+            Complex64::new(right, 0.0),
+            Complex64::new(right, top),
+            Complex64::new(c, top),
+            Complex64::new(c, 0.0),
+        ];
+        let mut total = 0.0;
+        for e in 0..3 {
+            let (a, b) = (corners[e], corners[e + 1]);
+            let vertical = e != 1;
+            let len = (b - a).norm();
+            let mut step = len / 8.0;
+            if vertical && tau_max > 0.0 {
+                step = step.min(PI / (4.0 * tau_max));
+            }
+            let budget_left = options.max_samples.saturating_sub(evaluations as usize);
+            match edge_phase(
+                q,
+                a,
+                b,
+                step,
+                size * 1e-9,
+                options,
+                budget_left,
+                &mut evaluations,
+            ) {
+                EdgeOutcome::Phase(p) => total += p,
+                EdgeOutcome::Budget => return Err(CountError::SampleBudget(options.max_samples)),
+                EdgeOutcome::NearRoot => {
+                    if moves >= options.max_edge_moves {
+                        return Err(CountError::EdgeOnRoot(["right", "top", "left"][e].into()));
+                    }
+                    let d = options.edge_move * size * 10f64.powi((moves / 2) as i32);
+                    match e {
+                        0 => right += d,
+                        1 => top += d,
+                        _ => c -= d,
+                    }
+                    moves += 1;
+                    notes.push(format!(
+                        "edge moved: a root lies on or near the {} edge; moved it outward by {:.3e}",
+                        ["right", "top", "left"][e],
+                        d
+                    ));
+                    continue 'attempt;
+                }
+            }
+        }
+        let winding = total / PI;
+        let n = winding.round();
+        if (winding - n).abs() > 0.05 || n < 0.0 {
+            return Err(CountError::NotInteger(winding / 2.0));
+        }
+        return Ok(RootCount {
+            count: n as usize,
+            region: Region {
+                re_min: c,
+                re_max: right,
+                im_min: -top,
+                im_max: top,
+            },
+            evaluations,
+            notes,
+        });
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn edge_phase(
     q: &QuasiPolynomial,
@@ -260,48 +357,58 @@ fn edge_phase(
 }
 
 /// The number of roots of `q` inside the circle `|s - centre| = radius`, from `samples` equally
-/// spaced points (refined as in [`count_roots`] when the phase steps are large). `None` when the
-/// circle passes through a root.
+/// spaced points, refined as in [`count_roots`] (phase steps above `pi/4`, or `|h'/h| |ds| > 1`
+/// at an end, are bisected). `None` when the circle passes through or too near a root: a sample
+/// with `|h| <= robust_factor * phi(s)` ([`super::verify::rounding_floor`]), so that the count
+/// cannot be an artefact of rounding.
 pub(crate) fn count_in_disc(
     q: &QuasiPolynomial,
     centre: Complex64,
     radius: f64,
     samples: usize,
+    robust_factor: f64,
     evaluations: &mut u64,
 ) -> Option<usize> {
+    if !(radius > 0.0) || !radius.is_finite() || !centre.is_finite() {
+        return None;
+    }
     let point = |t: f64| centre + Complex64::from_polar(radius, 2.0 * PI * t);
-    let mut total = 0.0;
-    let mut t_prev = 0.0;
-    let mut h_prev = q.eval(point(0.0));
-    *evaluations += 1;
-    let mut stack: Vec<(f64, Complex64)> = (1..=samples)
-        .rev()
-        .map(|k| {
-            let t = k as f64 / samples as f64;
-            (t, q.eval(point(t)))
-        })
-        .collect();
-    *evaluations += samples as u64;
-    let mut extra = 0;
-    while let Some(&(t, h)) = stack.last() {
-        if h == Complex64::new(0.0, 0.0) || h_prev == Complex64::new(0.0, 0.0) {
+    let arc = 2.0 * PI * radius;
+    // (h, |h'/h| times the arc length per unit t) at parameter t; None near a root.
+    let sample = |t: f64, ev: &mut u64| -> Option<(Complex64, f64)> {
+        *ev += 1;
+        let s = point(t);
+        let (h, dh) = q.eval_with_derivative(s);
+        if !h.is_finite() || h.norm() <= robust_factor * super::verify::rounding_floor(q, s) {
             return None;
         }
-        let dphi = (h / h_prev).arg();
-        if dphi.abs() <= PI / 4.0 {
+        Some((h, (dh / h).norm() * arc))
+    };
+    let mut total = 0.0;
+    let mut t_prev = 0.0;
+    let mut prev = sample(0.0, evaluations)?;
+    let mut stack: Vec<(f64, (Complex64, f64))> = Vec::with_capacity(samples + 16);
+    for k in (1..=samples).rev() {
+        let t = k as f64 / samples as f64;
+        stack.push((t, sample(t, evaluations)?));
+    }
+    let mut extra = 0;
+    while let Some(&(t, v)) = stack.last() {
+        let dt = t - t_prev;
+        let dphi = (v.0 / prev.0).arg();
+        if dphi.abs() <= PI / 4.0 && prev.1 * dt <= 1.0 && v.1 * dt <= 1.0 {
             total += dphi;
             t_prev = t;
-            h_prev = h;
+            prev = v;
             stack.pop();
             continue;
         }
         extra += 1;
-        if extra > 20 * samples || t - t_prev < 1e-9 {
+        if extra > 40 * samples || dt < 1e-9 {
             return None;
         }
         let tm = 0.5 * (t + t_prev);
-        *evaluations += 1;
-        stack.push((tm, q.eval(point(tm))));
+        stack.push((tm, sample(tm, evaluations)?));
     }
     let w = total / (2.0 * PI);
     let n = w.round();

@@ -44,6 +44,7 @@ pub mod newton;
 pub mod qpmr;
 pub mod rightmost;
 pub mod spectral;
+pub mod verify;
 
 pub use argument::{count_roots, ArgumentOptions, RootCount};
 pub use newton::{newton_on_matrix, NewtonFinder, NewtonOptions};
@@ -174,8 +175,12 @@ pub struct Root {
     pub value: Complex64,
     /// `|h(s)| / sum_j |p_j(s)| |e^{-s tau_j}|` at the root.
     pub residual: f64,
-    /// Its multiplicity (1 for a simple root).
+    /// Its multiplicity (1 for a simple root). Above 1 the root is a *cluster*: the disc
+    /// `|s - value| <= error` holds exactly `multiplicity` roots, by the argument principle.
     pub multiplicity: usize,
+    /// Error bound: the disc `|s - value| <= error` holds this root (for a cluster, all of its
+    /// roots; then it is the cluster radius). See [`verify`] for how it is obtained.
+    pub error: f64,
 }
 
 /// What a finder spent.
@@ -269,8 +274,15 @@ impl RootsResult {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
     quasi_polynomial: QuasiPolynomial,
-    system: Option<LinearDelaySystem>,
+    /// The system as given by the user, or `None` for a quasi-polynomial problem.
+    given_system: Option<LinearDelaySystem>,
+    /// The companion system of a quasi-polynomial problem, built on first use.
+    companion: std::sync::OnceLock<Option<LinearDelaySystem>>,
 }
+
+/// Largest companion system built for a quasi-polynomial problem, in matrix entries summed
+/// over its matrices (8 bytes each): 32 million, 256 MB.
+pub const MAX_COMPANION_ENTRIES: usize = 32_000_000;
 
 impl Problem {
     /// A problem given by its linear delay system; the quasi-polynomial is the exact expansion
@@ -278,18 +290,20 @@ impl Problem {
     pub fn from_system(system: LinearDelaySystem) -> Self {
         Self {
             quasi_polynomial: system.characteristic_quasi_polynomial(),
-            system: Some(system),
+            given_system: Some(system),
+            companion: std::sync::OnceLock::new(),
         }
     }
 
     /// A problem given by a quasi-polynomial. A retarded one of degree at least 1 also gets its
-    /// companion-form linear delay system (see [`companion_system`]), so that the spectral
-    /// method applies; a neutral one gets none.
+    /// companion-form linear delay system (see [`companion_system`]) when first needed, so that
+    /// the spectral method applies (unless it would exceed [`MAX_COMPANION_ENTRIES`]); a neutral
+    /// one gets none.
     pub fn from_quasi_polynomial(quasi_polynomial: QuasiPolynomial) -> Self {
-        let system = companion_system(&quasi_polynomial);
         Self {
             quasi_polynomial,
-            system,
+            given_system: None,
+            companion: std::sync::OnceLock::new(),
         }
     }
 
@@ -298,9 +312,39 @@ impl Problem {
         &self.quasi_polynomial
     }
 
-    /// The linear delay system, when there is one.
+    /// The linear delay system, when there is one (the given one, or the companion system of a
+    /// retarded quasi-polynomial).
     pub fn system(&self) -> Option<&LinearDelaySystem> {
-        self.system.as_ref()
+        if self.given_system.is_some() {
+            return self.given_system.as_ref();
+        }
+        self.companion
+            .get_or_init(|| {
+                let q = &self.quasi_polynomial;
+                let n = q.degree();
+                let entries = n.saturating_mul(n).saturating_mul(q.num_terms());
+                if entries > MAX_COMPANION_ENTRIES {
+                    None
+                } else {
+                    companion_system(q)
+                }
+            })
+            .as_ref()
+    }
+
+    /// True when the problem was given as a linear system (its quasi-polynomial is then an
+    /// expansion computed in floating point, not the user's exact data).
+    pub fn is_from_system(&self) -> bool {
+        self.given_system.is_some()
+    }
+
+    /// Why `s = 0` is an exact root, when the problem's own data prove it
+    /// ([`verify::exact_zero_root`]).
+    pub fn exact_zero_root(&self) -> Option<String> {
+        match &self.given_system {
+            Some(sys) => verify::exact_zero_root(None, Some(sys)),
+            None => verify::exact_zero_root(Some(&self.quasi_polynomial), None),
+        }
     }
 
     /// Retarded, neutral or advanced.
@@ -406,96 +450,62 @@ pub fn balanced_system(system: &LinearDelaySystem) -> LinearDelaySystem {
     LinearDelaySystem::new(scale(system.a0()), delayed).expect("a similarity keeps validity")
 }
 
-/// The chain bound `c_D` of a neutral quasi-polynomial: the supremum of the real parts of the
-/// roots of its associated difference equation `sum_j a_j e^{-s tau_j}` (`a_j` the coefficients
-/// of `s^n`). Neutral root chains approach the vertical lines at those real parts, so `c_D`
-/// bounds the real parts of all but finitely many roots from above (Hale & Verduyn Lunel 1993,
-/// ch. 9; Michiels & Niculescu 2007, ch. 1).
+/// The chain bound `c_D` of a neutral quasi-polynomial, as a rigorous upper bound: returns
+/// `(c, exact)` with every root of the associated difference equation `D(s) = sum_j a_j
+/// e^{-s tau_j}` (`a_j` the coefficients of `s^n`) satisfying `Re s <= c`. Neutral root chains
+/// approach the vertical lines at those real parts, so `c` bounds the real parts of all but
+/// finitely many roots (Hale & Verduyn Lunel 1993, ch. 9; Michiels & Niculescu 2007, ch. 1).
 ///
-/// With one delayed term, `a_0 e^{-s tau_0} + a_1 e^{-s tau_1} = 0` gives exactly
-/// `c_D = ln|a_1 / a_0| / (tau_1 - tau_0)`. With several, it is estimated numerically: QPmR
-/// applied to the difference equation over the strip `[c_lo - 1, c_hi + 1] x [0, 40 pi / d]`
-/// (`d` the smallest delay gap; the strip bounds `c_lo <= Re s <= c_hi` come from the
-/// dominance of the first and last terms), and the result marked as an estimate by
-/// `exact = false`. `None` unless neutral.
+/// Divide by `a_0 e^{-s tau_0}`: a root needs `1 = |sum_{j>=1} (a_j / a_0) e^{-s r_j}|
+/// <= sum_{j>=1} |a_j / a_0| e^{-Re(s) r_j}` (`r_j = tau_j - tau_0 > 0`), so `Re s <= c`, the
+/// unique real solution of `sum_{j>=1} |a_j / a_0| e^{-c r_j} = 1` (the left side decreases
+/// strictly). This is the supremum of the real parts over the whole torus of phases
+/// `e^{-i omega r_j}`, which is what the chains reach when the delays are rationally
+/// independent, and the *strong* chain bound: the supremum over arbitrarily small perturbations
+/// of the delays (Hale & Verduyn Lunel, "Strong stabilization of neutral functional differential
+/// equations", *IMA J. Math. Control Inform.* 19 (2002) 5-23). With one delayed term it is the
+/// exact `ln|a_1 / a_0| / r_1`, and `exact` is true; with several it is an upper bound, equal to
+/// the supremum for independent delays and possibly above it for commensurate ones, and `exact`
+/// is false. The bisection returns its upper end, so rounding cannot move the bound below the
+/// true value by more than about `1e-15 (1 + |c|)`. `None` unless neutral.
 pub fn chain_bound(q: &QuasiPolynomial) -> Option<(f64, bool)> {
     let ade = q.associated_difference_equation()?;
     let delays = ade.delays();
     let a: Vec<f64> = ade.coefficients().iter().map(|r| r[0]).collect();
+    if delays.len() < 2 || a[0] == 0.0 {
+        return None;
+    }
     if delays.len() == 2 {
         return Some(((a[1] / a[0]).abs().ln() / (delays[1] - delays[0]), true));
     }
-    if delays.len() < 2 {
-        return None;
+    let m: Vec<f64> = a[1..].iter().map(|aj| (aj / a[0]).abs()).collect();
+    let r: Vec<f64> = delays[1..].iter().map(|t| t - delays[0]).collect();
+    let f = |c: f64| {
+        m.iter()
+            .zip(&r)
+            .map(|(mj, rj)| mj * (-c * rj).exp())
+            .sum::<f64>()
+            - 1.0
+    };
+    let (mut lo, mut hi) = (-1.0f64, 1.0f64);
+    while f(lo) <= 0.0 && lo > -1e300 {
+        lo *= 2.0;
     }
-    // Strip bounds: a root needs |a_0| <= sum_{j>0} |a_j| e^{-c (tau_j - tau_0)} (upper bound on
-    // c) and |a_last| e^{-c tau'_last} <= sum_{j<last} |a_j| e^{-c tau'_j} (lower bound).
-    let rel: Vec<f64> = delays.iter().map(|t| t - delays[0]).collect();
-    let upper = bisect_monotone(
-        |c| {
-            a[1..]
-                .iter()
-                .zip(&rel[1..])
-                .map(|(aj, tj)| aj.abs() * (-c * tj).exp())
-                .sum::<f64>()
-                - a[0].abs()
-        },
-        -1e3,
-        1e3,
-    );
-    let last = a.len() - 1;
-    let lower = bisect_monotone(
-        |c| {
-            let t_last = rel[last];
-            a[..last]
-                .iter()
-                .zip(&rel[..last])
-                .map(|(aj, tj)| aj.abs() * (c * (t_last - tj)).exp())
-                .sum::<f64>()
-                - a[last].abs()
-        },
-        -1e3,
-        1e3,
-    );
-    let gap = rel
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .fold(f64::INFINITY, f64::min);
-    let region = Region::new(
-        lower.min(upper) - 1.0,
-        upper.max(lower) + 1.0,
-        0.0,
-        40.0 * std::f64::consts::PI / gap,
-    )
-    .ok()?;
-    let finder = Qpmr::default();
-    let result = finder
-        .find(&Problem::from_quasi_polynomial(ade), &region)
-        .ok()?;
-    let sup = result
-        .roots
-        .iter()
-        .map(|r| r.value.re)
-        .fold(f64::NEG_INFINITY, f64::max);
-    if sup.is_finite() {
-        Some((sup, false))
-    } else {
-        Some((upper, false))
+    while f(hi) > 0.0 && hi < 1e300 {
+        hi *= 2.0;
     }
-}
-
-/// The point in `[lo, hi]` where the monotone function `f` changes sign, by bisection.
-fn bisect_monotone(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    let flo = f(lo);
-    for _ in 0..200 {
+    for _ in 0..2000 {
         let mid = 0.5 * (lo + hi);
-        if (f(mid) > 0.0) == (flo > 0.0) {
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if f(mid) > 0.0 {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    0.5 * (lo + hi)
+    Some((hi + 4.0 * f64::EPSILON * (1.0 + hi.abs()), false))
 }
 
 /// A root finder: one method of locating the roots of a [`Problem`] in a [`Region`].
@@ -595,19 +605,34 @@ pub(crate) fn sort_roots(roots: &mut [Root]) {
     });
 }
 
-/// Merges roots closer than `1e-7 (1 + |s|)`: keeps the smaller residual and the larger
-/// multiplicity.
+/// Merges duplicates: two roots whose distance is within four times the sum of their error
+/// bounds (or `64 eps (1 + |s|)`) are one. A cluster absorbs the simple roots inside its disc;
+/// of two simple roots the smaller residual is kept.
 pub(crate) fn dedup_roots(mut roots: Vec<Root>) -> Vec<Root> {
-    sort_roots(&mut roots);
+    // Clusters first, so that they absorb their members.
+    roots.sort_by(|a, b| {
+        b.multiplicity
+            .cmp(&a.multiplicity)
+            .then(b.value.re.total_cmp(&a.value.re))
+            .then(a.value.im.total_cmp(&b.value.im))
+    });
     let mut out: Vec<Root> = Vec::with_capacity(roots.len());
     for r in roots {
-        let tol = 1e-7 * (1.0 + r.value.norm());
-        if let Some(existing) = out.iter_mut().find(|e| (e.value - r.value).norm() <= tol) {
-            if r.residual < existing.residual {
-                existing.value = r.value;
-                existing.residual = r.residual;
+        let same = |e: &Root| {
+            let d = (e.value - r.value).norm();
+            let floor = 64.0 * f64::EPSILON * (1.0 + r.value.norm());
+            if e.multiplicity > 1 || r.multiplicity > 1 {
+                d <= e.error.max(r.error) + floor
+            } else {
+                d <= 4.0 * (e.error + r.error) + floor
             }
-            existing.multiplicity = existing.multiplicity.max(r.multiplicity);
+        };
+        if let Some(existing) = out.iter_mut().find(|e| same(e)) {
+            let better = r.error < existing.error
+                || (r.error == existing.error && r.residual < existing.residual);
+            if existing.multiplicity == r.multiplicity && better {
+                *existing = r;
+            }
         } else {
             out.push(r);
         }
@@ -640,6 +665,17 @@ impl Assembled {
     }
 }
 
+/// True when the error disc of `r` meets the boundary of `region` (the root is in the region,
+/// but its disc reaches outside).
+pub(crate) fn straddles(region: &Region, r: &Root) -> bool {
+    let e = r.error;
+    let v = r.value;
+    v.re - e < region.re_min
+        || v.re + e > region.re_max
+        || v.im - e < region.im_min
+        || v.im + e > region.im_max
+}
+
 /// Counts roots in `region` and compares with `roots` (which are filtered to the counted region).
 pub(crate) fn assemble(
     q: &QuasiPolynomial,
@@ -656,12 +692,25 @@ pub(crate) fn assemble(
                 .filter(|r| c.region.contains_with_tolerance(r.value, tol))
                 .collect();
             let sum: usize = kept.iter().map(|r| r.multiplicity).sum();
+            let mut notes = c.notes;
+            // A root whose error disc crosses the boundary may lie on either side of it: the
+            // count cannot confirm the list then.
+            let straddling = kept
+                .iter()
+                .filter(|r| straddles(&c.region, r))
+                .count();
+            if straddling > 0 {
+                notes.push(format!(
+                    "{straddling} roots lie within their error bound of the boundary of {}: not certified",
+                    c.region
+                ));
+            }
             Assembled {
-                certified: sum == c.count,
+                certified: sum == c.count && straddling == 0,
                 roots: kept,
                 count: Some(c.count),
                 counted_region: c.region,
-                notes: c.notes,
+                notes,
                 evaluations: c.evaluations,
             }
         }

@@ -6,11 +6,14 @@
 //! the ratio is observed, `m` estimated from it, and the iteration switched to Newton's method
 //! on `h^{(m-1)}`, for which the root is simple (equivalent to the modified step
 //! `s <- s - m h / h'` to first order, but it converges quadratically and reaches full accuracy
-//! instead of the `eps^{1/m}` that iterating on `h` allows). The multiplicity is then confirmed by
-//! the argument principle on a small circle around the root, `|s - s*| = 1e-4 (1 + |s*|)`.
+//! instead of the `eps^{1/m}` that iterating on `h` allows). The end point is then verified
+//! ([`super::verify`]): a simple root gets a first-order error bound, a suspected multiple root
+//! is either separated into distinct close roots or confirmed as a cluster by the argument
+//! principle on a disc whose radius becomes its error bound.
 //! A start is accepted only if the iteration converges (relative step below
 //! [`NewtonOptions::step_tolerance`]) to a point whose relative residual
-//! `|h| / sum_j |p_j| |e^{-s tau_j}|` is below [`NewtonOptions::residual_tolerance`].
+//! `|h| / sum_j |p_j| |e^{-s tau_j}|` is below [`NewtonOptions::residual_tolerance`] (a simple
+//! root), or to a verified cluster.
 //!
 //! For a linear system the finders iterate on `h`, the exact expansion of `det M` (see
 //! [`crate::LinearDelaySystem::characteristic_quasi_polynomial`]), which is cheaper for the small
@@ -24,8 +27,8 @@ use std::time::Instant;
 
 use num_complex::Complex64;
 
-use super::argument::count_in_disc;
 use super::eval::derivatives;
+use super::verify::{verify_root, MAX_MULTIPLICITY};
 use super::{
     assemble, check_problem, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult, Stats,
 };
@@ -57,127 +60,111 @@ impl Default for NewtonOptions {
 }
 
 /// The outcome of one Newton start.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct NewtonOutcome {
-    /// The root, when the iteration converged to one.
-    pub root: Option<Root>,
+    /// The verified roots the iteration led to ([`super::verify`]): none when it did not
+    /// converge to a root, one usually, several when a suspected multiple root separated into
+    /// distinct close roots.
+    pub roots: Vec<Root>,
     /// Iterations done.
     pub iterations: u64,
     /// Evaluations of `h` and its derivatives.
     pub evaluations: u64,
 }
 
-/// Newton's method from `guess` on `q` (see the module docs).
+impl NewtonOutcome {
+    /// The first root, when there is one.
+    pub fn root(&self) -> Option<Root> {
+        self.roots.first().copied()
+    }
+}
+
+/// Newton's method from `guess` on `q` (see the module docs), its end point verified by
+/// [`super::verify`].
 pub fn newton(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) -> NewtonOutcome {
     let mut evaluations = 0u64;
     let mut iterations = 0u64;
     let mut s = guess;
     let mut m = 1usize;
     let mut d = [Complex64::new(0.0, 0.0); 17];
-    let max_m = options.max_multiplicity.clamp(1, 15);
+    let max_m = options.max_multiplicity.clamp(1, MAX_MULTIPLICITY);
     let mut ratios: Vec<f64> = Vec::new();
     let mut prev_step: Option<f64> = None;
     let mut converged = false;
-    let mut verified = false;
-    let mut tries = 0;
-    while !verified && tries < 4 {
-        tries += 1;
-        for _ in 0..options.max_iterations {
-            iterations += 1;
-            evaluations += 1;
-            derivatives(q, s, m, &mut d);
-            let (g, dg) = (d[m - 1], d[m]);
-            if g == Complex64::new(0.0, 0.0) {
-                converged = true;
-                break;
-            }
-            if dg == Complex64::new(0.0, 0.0) || !dg.is_finite() || !g.is_finite() {
-                break;
-            }
-            let step = g / dg;
-            s -= step;
-            if !s.is_finite() {
-                break;
-            }
-            let size = step.norm();
-            if size <= options.step_tolerance * (1.0 + s.norm()) {
-                converged = true;
-                break;
-            }
-            // Linear convergence with a steady ratio (m - 1) / m reveals a multiple root.
-            if let Some(p) = prev_step {
-                if p > 0.0 && size < 1e-2 * (1.0 + s.norm()) {
-                    ratios.push(size / p);
-                    let n = ratios.len();
-                    if m == 1 && n >= 3 {
-                        let r = &ratios[n - 3..];
-                        let mean = (r[0] + r[1] + r[2]) / 3.0;
-                        let steady = r.iter().all(|&x| (x - mean).abs() < 0.05);
-                        if steady && mean > 0.4 && mean < 0.95 {
-                            let est = (1.0 / (1.0 - mean)).round() as usize;
-                            if est >= 2 {
-                                m = est.min(max_m);
-                                ratios.clear();
-                                prev_step = None;
-                                continue;
-                            }
+    for _ in 0..options.max_iterations {
+        iterations += 1;
+        evaluations += 1;
+        derivatives(q, s, m, &mut d);
+        let (g, dg) = (d[m - 1], d[m]);
+        if g == Complex64::new(0.0, 0.0) {
+            converged = true;
+            break;
+        }
+        if dg == Complex64::new(0.0, 0.0) || !dg.is_finite() || !g.is_finite() {
+            break;
+        }
+        let step = g / dg;
+        s -= step;
+        if !s.is_finite() {
+            break;
+        }
+        let size = step.norm();
+        if size <= options.step_tolerance * (1.0 + s.norm()) {
+            converged = true;
+            break;
+        }
+        // At a cluster the steps stall at the noise level of the derivative: stop there (the
+        // end point is verified below, not trusted).
+        if size < 1e-9 * (1.0 + s.norm()) && prev_step.is_some_and(|p| size >= 0.5 * p) {
+            converged = true;
+            break;
+        }
+        // Linear convergence with a steady ratio (k - 1) / k reveals a multiple root (or, while
+        // iterating on h^{(m-1)}, k - 1 more multiplicity than estimated).
+        if let Some(p) = prev_step {
+            if p > 0.0 && size < 1e-2 * (1.0 + s.norm()) {
+                ratios.push(size / p);
+                let n = ratios.len();
+                if m < max_m && n >= 3 {
+                    let r = &ratios[n - 3..];
+                    let mean = (r[0] + r[1] + r[2]) / 3.0;
+                    let steady = r.iter().all(|&x| (x - mean).abs() < 0.05);
+                    if steady && mean > 0.4 && mean < 0.95 {
+                        let est = (1.0 / (1.0 - mean)).round() as usize;
+                        if est >= 2 {
+                            m = est.min(max_m);
+                            ratios.clear();
+                            prev_step = None;
+                            continue;
                         }
                     }
                 }
             }
-            prev_step = Some(size);
         }
-        if !converged {
-            break;
-        }
-        // Confirm the multiplicity, if the root looks multiple or m > 1.
-        evaluations += 1;
-        derivatives(q, s, 1, &mut d);
-        let scale = q.eval_scale(s);
-        let looks_multiple = d[1].norm() * (1.0 + s.norm()) < 1e-6 * scale;
-        if m == 1 && !looks_multiple {
-            break;
-        }
-        let radius = 1e-4 * (1.0 + s.norm());
-        match count_in_disc(q, s, radius, 64, &mut evaluations) {
-            Some(c) if c == m => verified = true,
-            Some(c) if c >= 1 && c <= max_m => {
-                m = c;
-                converged = false;
-                ratios.clear();
-                prev_step = None;
-            }
-            _ => {
-                verified = true; // keep m: the circle test is inconclusive
-            }
-        }
+        prev_step = Some(size);
     }
-    if !converged {
+    // A multiple root whose iteration stalled just above its tolerance is still verified.
+    let nearly = m > 1 && prev_step.is_some_and(|p| p < 1e-3 * (1.0 + s.norm()));
+    if !converged && !nearly {
         return NewtonOutcome {
-            root: None,
+            roots: Vec::new(),
             iterations,
             evaluations,
         };
     }
     // Snap roots real to rounding level onto the real axis.
-    if s.im.abs() <= 1e-13 * (1.0 + s.norm()) {
+    if s.im != 0.0 && s.im.abs() <= 1e-13 * (1.0 + s.norm()) {
         let sr = Complex64::new(s.re, 0.0);
         if q.eval(sr).norm() <= q.eval(s).norm() * (1.0 + 1e-6) {
             s = sr;
         }
         evaluations += 2;
     }
-    evaluations += 1;
-    let residual = q.eval(s).norm() / q.eval_scale(s);
-    let ok = residual <= options.residual_tolerance || m > 1 && residual <= 1e-4;
+    let v = verify_root(q, s, m, options.residual_tolerance);
     NewtonOutcome {
-        root: ok.then_some(Root {
-            value: s,
-            residual,
-            multiplicity: m,
-        }),
+        roots: v.roots,
         iterations,
-        evaluations,
+        evaluations: evaluations + v.evaluations,
     }
 }
 
@@ -235,14 +222,27 @@ pub fn newton_on_matrix(
             .map(|t| t.matrix.norm() * (-s.re * t.tau).exp())
             .sum::<f64>();
     let residual = smallest / scale.max(f64::MIN_POSITIVE);
+    // The error bound to first order: sigma_min(M) / sigma_min(d/ds M) is not available
+    // cheaply; |1 / tr(M^{-1} M')| (the last Newton step) bounds the distance to the root to
+    // first order, with a rounding floor for the evaluation of M.
+    let last_step = system
+        .characteristic_matrix(s)
+        .lu()
+        .solve(&system.characteristic_matrix_derivative(s))
+        .map(|x| x.trace())
+        .filter(|t| *t != Complex64::new(0.0, 0.0) && t.is_finite())
+        .map_or(0.0, |t| t.inv().norm());
+    let floor = 16.0 * f64::EPSILON * (system.dim() as f64) * (1.0 + s.norm());
+    let root = (converged && residual <= options.residual_tolerance).then_some(Root {
+        value: s,
+        residual,
+        multiplicity: 1,
+        error: 2.0 * last_step + floor,
+    });
     NewtonOutcome {
-        root: (converged && residual <= options.residual_tolerance).then_some(Root {
-            value: s,
-            residual,
-            multiplicity: 1,
-        }),
+        roots: root.into_iter().collect(),
         iterations,
-        evaluations: iterations + 1,
+        evaluations: iterations + 2,
     }
 }
 
@@ -258,9 +258,7 @@ pub(crate) fn polish_all(
         let o = newton(q, g, options);
         stats.evaluations += o.evaluations;
         stats.newton_iterations += o.iterations;
-        if let Some(r) = o.root {
-            out.push((g, r));
-        }
+        out.extend(o.roots.into_iter().map(|r| (g, r)));
     }
     (out, stats)
 }

@@ -451,8 +451,8 @@ impl Qpmr {
             for (seed, o) in polished {
                 stats.evaluations += o.evaluations;
                 stats.newton_iterations += o.iterations;
-                if let Some(r) = o.root {
-                    if (r.value - seed).norm() > opts.max_seed_move * ds {
+                for r in o.roots {
+                    if (r.value - seed).norm() > opts.max_seed_move * ds + r.error {
                         moved += 1;
                         continue;
                     }

@@ -1,41 +1,69 @@
-//! Certified rightmost roots (spectral abscissa) of retarded problems.
+//! Certified rightmost roots (spectral abscissa) of retarded and neutral problems.
 //!
 //! # The bound
-//! For a retarded quasi-polynomial, normalise by the leading coefficient `a` of the principal
-//! term and by `e^{-s tau_0}`: a root `s` with `Re s >= c` satisfies
-//! `|s|^n <= sum_{i<n} b_i(c) |s|^i`, `b_i(c) = |c_{0,i} / a| + sum_{j>=1} |c_{j,i} / a|
-//! e^{-c (tau_j - tau_0)}`, hence `|s| <= R(c)`, the positive root of
-//! `r^n = sum_i b_i(c) r^i` (Cauchy's bound). For a linear system also
+//! Normalise by the leading coefficient `a` of the principal term and by `e^{-s tau_0}`. A root
+//! `s` with `Re s >= c` satisfies `d(c) |s|^n <= sum_{i<n} b_i(c) |s|^i`, with
+//! `b_i(c) = sum_j |c_{j,i} / a| e^{-c (tau_j - tau_0)}` and `d(c) = 1 - sum_{j>=1} |a_j / a|
+//! e^{-c (tau_j - tau_0)}` (`a_j` the coefficients of `s^n` in the delayed terms: none for a
+//! retarded problem, so `d = 1`; for a neutral one `d(c) > 0` exactly when `c` exceeds the chain
+//! bound [`super::chain_bound`]). Hence `|s| <= R(c)`, the positive root of
+//! `d r^n = sum_i b_i r^i` (Cauchy's bound). For a linear system also
 //! `|s| <= ||A0|| + sum_k ||A_k|| e^{-c tau_k}` (from `s v = (A0 + sum_k A_k e^{-s tau_k}) v`);
-//! the smaller of the two is used. So every root with `Re s >= c` and `Im s >= 0` lies in the
-//! rectangle `[c, R] x [0, R]` (conjugates give the rest).
+//! the smaller of the two is used. So every root with `Re s >= c` lies in the rectangle
+//! `[c, R] x [-R, R]`.
 //!
 //! # The algorithm
 //! 1. Candidates: Newton from the guesses (when given, e.g. the previous point of a sweep), else
-//!    from the eigenvalues of a small Chebyshev collocation (`N = 6` by default), polished to
-//!    full accuracy.
-//! 2. `c` is put below the rightmost candidate, at half the gap to the next real part (at most
-//!    `0.1 (1 + |a|)` below it), so the left edge stays away from known roots.
-//! 3. The roots in `[c, R] x [0, R]` are counted by the argument principle. If the count equals
-//!    the candidates there (with multiplicity), the rightmost candidate is certified: no other root
-//!    has a larger real part. Otherwise more candidates are sought (collocation with `N` doubled,
-//!    up to [`RightmostOptions::max_nodes`], then QPmR on the rectangle if its grid fits the
-//!    budget), and the count repeated.
+//!    from the eigenvalues of a small Chebyshev collocation (`N = 6` by default), or from QPmR
+//!    ([`CandidateSource`]); every candidate is verified, with an error bound
+//!    ([`super::verify`]).
+//! 2. `c` is put left of the rightmost candidate by more than its error bound, in the gap to the
+//!    next candidate (at most `0.1 (1 + |a|)` below it), and never inside another candidate's
+//!    error disc; for a neutral problem never left of the chain bound plus a margin.
+//! 3. The roots in `[c, R] x [-R, R]` are counted by the argument principle along the upper
+//!    half of the boundary ([`super::argument::count_roots_symmetric`]). If the count equals the
+//!    candidates there (with multiplicity, conjugates included), no other root lies right of
+//!    `c`: the result is certified. Otherwise more candidates are sought (collocation with `N`
+//!    doubled, up to [`RightmostOptions::max_nodes`], then QPmR on the rectangle if its grid fits
+//!    the budget), and the count repeated.
 //!
-//! `stable` is `Some(true)` when certified with abscissa `< 0`, `Some(false)` when certified
-//! with abscissa `>= 0`, and `None` (unknown) when not certified.
+//! # The abscissa and its error
+//! The certified roots right of `c` have real parts in `[re_i - e_i, re_i + e_i]` (`e_i` their
+//! error bounds), so the abscissa lies in `[max_i (re_i - e_i), max_i (re_i + e_i)]`; it is
+//! reported as the largest `re_i` with [`Rightmost::abscissa_error`] the larger distance to the
+//! ends. For a neutral problem the *strong* spectral abscissa is reported: the larger of the
+//! chain bound and the rightmost root right of `c`; when no root lies right of `c`, it is the
+//! chain bound, with the distance to `c` as its error (every root has `Re s <= c`).
+//!
+//! # The verdict
+//! [`verdict`] decides `stable` (exponential stability): `Some(false)` when `s = 0` is an exact
+//! root ([`super::verify::exact_zero_root`]), when a verified root has `Re s` above 0 by more than
+//! its error bound, or when an exact chain bound is `>= 0`; `Some(true)` only when certified and
+//! the abscissa plus its error is below 0; `None` (undecided) otherwise, in particular whenever
+//! the abscissa lies within its error bound of 0.
 
 use std::time::Instant;
 
 use num_complex::Complex64;
 
+use super::argument::count_roots_symmetric;
 use super::newton::{polish_all, NewtonOptions};
-use super::{
-    count_roots, dedup_roots, ArgumentOptions, Problem, Qpmr, Region, Root, RootFinder, Stats,
-};
+use super::{chain_bound, dedup_roots, ArgumentOptions, Problem, Qpmr, Region, Root, RootFinder, Stats};
 use crate::collocation::generator_eigenvalues;
 use crate::error::SpectralError;
 use crate::quasi_polynomial::{DelayType, QuasiPolynomial};
+
+/// Where the first candidates come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CandidateSource {
+    /// Eigenvalues of a Chebyshev collocation of the generator (retarded problems with a
+    /// system), then QPmR when those do not certify.
+    #[default]
+    Collocation,
+    /// QPmR on rectangles `[c, R(c)] x [0, R(c)]`, `c` moving left from 0 until one holds a
+    /// root; independent of the collocation.
+    Qpmr,
+}
 
 /// Options of [`rightmost`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,6 +72,8 @@ pub struct RightmostOptions {
     pub nodes: usize,
     /// Largest collocation tried before falling back to QPmR.
     pub max_nodes: usize,
+    /// Where the first candidates come from.
+    pub source: CandidateSource,
     /// Newton options.
     pub newton: NewtonOptions,
     /// Argument-principle options.
@@ -55,6 +85,7 @@ impl Default for RightmostOptions {
         Self {
             nodes: 6,
             max_nodes: 96,
+            source: CandidateSource::Collocation,
             newton: NewtonOptions::default(),
             argument: ArgumentOptions::default(),
         }
@@ -64,35 +95,43 @@ impl Default for RightmostOptions {
 /// The rightmost root and its certificate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rightmost {
-    /// The spectral abscissa: the largest real part of a root.
+    /// The spectral abscissa: the largest real part of a root (for a neutral problem the
+    /// strong spectral abscissa, see the module docs).
     pub abscissa: f64,
-    /// A root with that real part (`Im >= 0`).
-    pub rightmost: Root,
+    /// The true abscissa lies within this distance of [`Rightmost::abscissa`] (module docs).
+    pub abscissa_error: f64,
+    /// A root with the largest real part (`Im >= 0`); `None` for a neutral problem with no
+    /// root right of the counted line (the chain bound is then the abscissa).
+    pub rightmost: Option<Root>,
     /// True when the argument-principle count over `certification_region` equals the roots
     /// found there.
     pub certified: bool,
-    /// `Some(abscissa < 0)` when certified, `None` otherwise (see the module docs).
+    /// The verdict on exponential stability ([`verdict`]): `None` when undecided.
     pub stable: Option<bool>,
-    /// The rectangle `[c, R] x [0, R]` counted (edges possibly moved off roots).
+    /// Why `stable` is what it is.
+    pub verdict: String,
+    /// The rectangle `[c, R] x [-R, R]` counted (edges possibly moved off roots).
     pub certification_region: Region,
-    /// Its argument-principle count.
+    /// Its argument-principle count (conjugates included).
     pub count: Option<usize>,
-    /// The roots found in it, rightmost first.
+    /// The roots found in it, rightmost first (`Im >= 0`; each stands for its conjugate too).
     pub roots: Vec<Root>,
     /// Every root located on the way (folded to `Im >= 0`), in or out of the rectangle: the
     /// starting guesses to pass to [`rightmost_with_guesses`] at the next point of a sweep.
     pub located: Vec<Root>,
+    /// For a neutral problem, the chain bound and whether it is exact ([`chain_bound`]).
+    pub chain_bound: Option<(f64, bool)>,
     /// Work done.
     pub stats: Stats,
     /// Notes.
     pub notes: Vec<String>,
 }
 
-/// Certified rightmost root of a retarded problem (see the module docs).
+/// Certified rightmost root of a retarded or neutral problem (see the module docs).
 ///
 /// # Errors
-/// [`SpectralError::NotApplicable`] for neutral or advanced problems, or when the problem has
-/// no roots (degree 0).
+/// [`SpectralError::NotApplicable`] for advanced problems, or when the problem has no roots
+/// (degree 0).
 pub fn rightmost(
     problem: &Problem,
     options: &RightmostOptions,
@@ -100,7 +139,8 @@ pub fn rightmost(
     rightmost_with_guesses(problem, &[], options)
 }
 
-/// The bound `R(c)` of the module docs.
+/// The bound `R(c)` of the module docs (`+inf` when `d(c) <= 0`, i.e. `c` is not right of a
+/// neutral problem's chain bound).
 pub fn root_modulus_bound(problem: &Problem, c: f64) -> f64 {
     let q = problem.quasi_polynomial();
     let mut r = cauchy_bound(q, c);
@@ -118,14 +158,27 @@ pub fn root_modulus_bound(problem: &Problem, c: f64) -> f64 {
 
 fn cauchy_bound(q: &QuasiPolynomial, c: f64) -> f64 {
     let n = q.degree();
-    let lead = q.coefficients()[0][n].abs();
+    let lead = q.coefficients()[0].get(n).copied().unwrap_or(0.0).abs();
+    if lead == 0.0 {
+        return f64::INFINITY;
+    }
     let tau0 = q.delays()[0];
     let mut b = vec![0.0; n];
-    for (&tau, row) in q.delays().iter().zip(q.coefficients()) {
+    let mut d = 1.0;
+    for (j, (&tau, row)) in q.delays().iter().zip(q.coefficients()).enumerate() {
         let w = (-c * (tau - tau0)).exp();
         for (i, &ci) in row.iter().enumerate().take(n) {
             b[i] += ci.abs() / lead * w;
         }
+        if j > 0 && row.len() > n {
+            d -= row[n].abs() / lead * w;
+        }
+    }
+    if !(d > 0.0) || b.iter().any(|x| !x.is_finite()) {
+        return f64::INFINITY;
+    }
+    for bi in b.iter_mut() {
+        *bi /= d;
     }
     let f = |r: f64| {
         let mut acc = 1.0;
@@ -153,6 +206,78 @@ fn cauchy_bound(q: &QuasiPolynomial, c: f64) -> f64 {
     hi
 }
 
+/// The verdict on exponential stability from a result (module docs): `(stable, why)`.
+///
+/// `roots` are the verified roots located (any of them right of 0 by more than its error
+/// proves instability, certified or not); `exact_zero` the reason `s = 0` is an exact root,
+/// if it is; `chain` a neutral problem's chain bound.
+pub fn verdict(
+    abscissa: f64,
+    abscissa_error: f64,
+    certified: bool,
+    roots: &[Root],
+    exact_zero: Option<&str>,
+    chain: Option<(f64, bool)>,
+) -> (Option<bool>, String) {
+    if let Some(why) = exact_zero {
+        return (
+            Some(false),
+            format!("not asymptotically stable: {why}"),
+        );
+    }
+    if let Some(r) = roots
+        .iter()
+        .filter(|r| r.value.re - r.error > 0.0)
+        .max_by(|a, b| a.value.re.total_cmp(&b.value.re))
+    {
+        return (
+            Some(false),
+            format!(
+                "unstable: the root {} {} {}i has Re s > 0 by more than its error bound {:.1e}",
+                r.value.re,
+                if r.value.im < 0.0 { '-' } else { '+' },
+                r.value.im.abs(),
+                r.error
+            ),
+        );
+    }
+    if let Some((c_d, true)) = chain {
+        if c_d >= 0.0 {
+            return (
+                Some(false),
+                format!(
+                    "not exponentially stable: neutral root chains approach Re s = c_D = {c_d} >= 0"
+                ),
+            );
+        }
+    }
+    if !certified {
+        return (None, "undecided: the abscissa is not certified".into());
+    }
+    if abscissa + abscissa_error < 0.0 {
+        (
+            Some(true),
+            format!(
+                "stable: the certified abscissa {abscissa:e} is below 0 by more than its error bound {abscissa_error:.1e}"
+            ),
+        )
+    } else if abscissa - abscissa_error > 0.0 {
+        (
+            Some(false),
+            format!(
+                "unstable: the certified abscissa {abscissa:e} is above 0 by more than its error bound {abscissa_error:.1e}"
+            ),
+        )
+    } else {
+        (
+            None,
+            format!(
+                "undecided: the abscissa {abscissa:e} lies within its error bound {abscissa_error:.1e} of 0"
+            ),
+        )
+    }
+}
+
 /// As [`rightmost`], starting Newton from `guesses` first; the collocation is used only if the
 /// guesses do not certify. In a parameter sweep, pass the [`Rightmost::located`] roots of the
 /// previous point, so that the next rectangle's count is matched without an eigenvalue problem
@@ -167,37 +292,67 @@ pub fn rightmost_with_guesses(
 ) -> Result<Rightmost, SpectralError> {
     let start = Instant::now();
     let q = problem.quasi_polynomial();
-    if problem.delay_type() != DelayType::Retarded {
+    if problem.delay_type() == DelayType::Advanced {
         return Err(SpectralError::NotApplicable {
             method: "rightmost".into(),
-            reason: format!(
-                "the problem is {}: the certified abscissa needs a retarded problem (a neutral \
-                 one has root chains approaching Re s = c_D, see roots::chain_bound)",
-                problem.delay_type()
-            ),
+            reason: "the problem is advanced: every right half-plane holds infinitely many roots"
+                .into(),
         });
     }
     if q.degree() == 0 {
         return Err(SpectralError::NotApplicable {
             method: "rightmost".into(),
-            reason: "a degree-0 retarded quasi-polynomial has no roots".into(),
+            reason: "a degree-0 quasi-polynomial has no roots".into(),
         });
     }
+    let chain = chain_bound(q);
+    // Neutral: the counted line stays right of the chain bound, by a margin that keeps it left
+    // of 0 when the bound is negative (so that stability can be decided).
+    let c_floor = chain.map(|(c_d, _)| {
+        let margin = 0.05 * (1.0 + c_d.abs());
+        if c_d < 0.0 {
+            c_d + margin.min(0.5 * c_d.abs())
+        } else {
+            c_d + margin
+        }
+    });
+    let exact_zero = problem.exact_zero_root();
     let mut stats = Stats::default();
     let mut notes = Vec::new();
     let mut candidates: Vec<Root> = Vec::new();
+    if let Some(why) = &exact_zero {
+        notes.push(why.clone());
+        // Start Newton at 0 as well, so that the exact root is among the candidates.
+        let (p, s) = polish_all(q, &[Complex64::new(0.0, 0.0)], &options.newton);
+        stats.absorb(&s);
+        candidates.extend(p.into_iter().map(|(_, r)| fold(r)));
+    }
     if !guesses.is_empty() {
         let (p, s) = polish_all(q, guesses, &options.newton);
         stats.absorb(&s);
-        candidates = dedup_roots(p.into_iter().map(|(_, r)| fold(r)).collect());
+        candidates.extend(p.into_iter().map(|(_, r)| fold(r)));
     }
+    candidates = dedup_roots(candidates);
+    let collocation = options.source == CandidateSource::Collocation
+        && problem.delay_type() == DelayType::Retarded
+        && problem.system().is_some();
     let mut more = MoreCandidates {
-        next_nodes: options.nodes.max(2),
+        next_nodes: if collocation {
+            options.nodes.max(2)
+        } else {
+            usize::MAX
+        },
         used_qpmr: false,
+        probe: c_floor.unwrap_or(0.0),
+        probes: 0,
     };
     let mut last_rect: Option<Region> = None;
     loop {
-        if candidates.is_empty() {
+        if let Some(cf) = c_floor {
+            // Only roots right of the neutral floor matter.
+            candidates.retain(|r| r.value.re - r.error > cf);
+        }
+        if candidates.is_empty() && c_floor.is_none() {
             if !more.add(
                 problem,
                 options,
@@ -214,46 +369,61 @@ pub fn rightmost_with_guesses(
             }
             continue;
         }
-        // Choose c below the rightmost candidate, away from the next real part.
-        let a_max = candidates[0].value.re;
-        let tol = 1e-9 * (1.0 + a_max.abs());
-        let next = candidates
-            .iter()
-            .map(|r| r.value.re)
-            .find(|&re| re < a_max - tol);
-        let mut delta = 0.1 * (1.0 + a_max.abs());
-        if let Some(nr) = next {
-            delta = delta.min(0.5 * (a_max - nr));
-        }
-        let c = a_max - delta;
+        let c = counting_line(&candidates, c_floor);
         let bound = root_modulus_bound(problem, c);
-        let top = bound * (1.0 + 1e-6) + 1e-6;
+        if !bound.is_finite() {
+            return Err(SpectralError::NotApplicable {
+                method: "rightmost".into(),
+                reason: format!("no finite bound on the roots right of Re s = {c}"),
+            });
+        }
+        let a_max = candidates.first().map_or(c, |r| r.value.re);
+        let reach = candidates
+            .iter()
+            .filter(|r| r.value.re - r.error >= c)
+            .map(|r| (r.value.re + r.error).max(r.value.im + r.error))
+            .fold(c + 1e-3, f64::max);
+        let top = (bound * (1.0 + 1e-6) + 1e-6).max(reach + 0.1 * (1.0 + a_max.abs()));
         let rect = Region {
             re_min: c,
-            re_max: top.max(a_max + delta),
+            re_max: top.max(c + 1e-3),
             im_min: 0.0,
-            im_max: top.max(delta),
+            im_max: top,
         };
-        let (count, counted_region) = match count_roots(q, &rect, &options.argument) {
-            Ok(rc) => {
-                stats.evaluations += rc.evaluations;
-                notes.extend(rc.notes);
-                (Some(rc.count), rc.region)
-            }
-            Err(e) => {
-                notes.push(format!("argument principle failed on {rect}: {e}"));
-                (None, rect)
-            }
-        };
-        let tol_in = 1e-12 * (1.0 + counted_region.size());
+        let (count, counted_region) =
+            match count_roots_symmetric(q, rect.re_min, rect.re_max, rect.im_max, &options.argument)
+            {
+                Ok(rc) => {
+                    stats.evaluations += rc.evaluations;
+                    notes.extend(rc.notes);
+                    (Some(rc.count), rc.region)
+                }
+                Err(e) => {
+                    notes.push(format!("argument principle failed on {rect}: {e}"));
+                    (
+                        None,
+                        Region {
+                            im_min: -rect.im_max,
+                            ..rect
+                        },
+                    )
+                }
+            };
+        let c_counted = counted_region.re_min;
         let inside: Vec<Root> = candidates
             .iter()
             .copied()
-            .filter(|r| counted_region.contains_with_tolerance(r.value, tol_in))
+            .filter(|r| r.value.re - r.error >= c_counted)
             .collect();
-        let found: usize = inside.iter().map(|r| r.multiplicity).sum();
-        let certified = count == Some(found);
-        let missing = count.is_none_or(|n| n > found);
+        let straddling = candidates
+            .iter()
+            .any(|r| r.value.re - r.error < c_counted && r.value.re + r.error > c_counted);
+        let expected: usize = inside
+            .iter()
+            .map(|r| if r.value.im == 0.0 { r.multiplicity } else { 2 * r.multiplicity })
+            .sum();
+        let certified = count == Some(expected) && !straddling;
+        let missing = count.is_none_or(|n| n > expected) || straddling;
         last_rect = Some(rect);
         let done = certified
             || !missing
@@ -268,33 +438,114 @@ pub fn rightmost_with_guesses(
         if done {
             if !certified {
                 notes.push(format!(
-                    "not certified: count {count:?} in {counted_region}, {found} roots found there"
+                    "not certified: count {} in {counted_region}, {expected} roots found there{}",
+                    count.map_or_else(|| "unknown".to_string(), |n| n.to_string()),
+                    if straddling {
+                        " (a root's error disc crosses the counted line)"
+                    } else {
+                        ""
+                    }
                 ));
             }
-            let top_root = candidates[0];
+            let top_root = inside.first().copied().or(candidates.first().copied());
+            let (abscissa, abscissa_error) = match (top_root, chain) {
+                (Some(r), None) => abscissa_interval(&inside, r),
+                (Some(r), Some((c_d, _))) if r.value.re > c_d => abscissa_interval(&inside, r),
+                (_, Some((c_d, _))) => (c_d, (c_counted - c_d).max(0.0)),
+                (None, None) => unreachable!("a retarded problem has candidates here"),
+            };
+            let rightmost = match chain {
+                Some((c_d, _)) => top_root.filter(|r| r.value.re > c_d),
+                None => top_root,
+            };
+            let (stable, why) = verdict(
+                abscissa,
+                abscissa_error,
+                certified,
+                &candidates,
+                exact_zero.as_deref(),
+                chain,
+            );
             stats.wall_time_s = start.elapsed().as_secs_f64();
             return Ok(Rightmost {
-                abscissa: top_root.value.re,
-                rightmost: top_root,
+                abscissa,
+                abscissa_error,
+                rightmost,
                 certified,
-                stable: certified.then_some(top_root.value.re < 0.0),
+                stable,
+                verdict: why,
                 certification_region: counted_region,
                 count,
                 roots: inside,
                 located: candidates,
+                chain_bound: chain,
                 stats,
                 notes,
             });
         }
         notes.push(format!(
-            "count {count:?} in {counted_region} but {found} roots found: looked for more"
+            "count {} in {counted_region} but {expected} roots found: looked for more",
+            count.map_or_else(|| "unknown".to_string(), |n| n.to_string())
         ));
+    }
+}
+
+/// `(abscissa, error)` from the roots right of the counted line (module docs).
+fn abscissa_interval(inside: &[Root], top: Root) -> (f64, f64) {
+    let hi = inside
+        .iter()
+        .map(|r| r.value.re + r.error)
+        .fold(top.value.re + top.error, f64::max);
+    let lo = inside
+        .iter()
+        .map(|r| r.value.re - r.error)
+        .fold(top.value.re - top.error, f64::max);
+    let a = top.value.re;
+    (a, (hi - a).max(a - lo).max(0.0))
+}
+
+/// The counted line `c` (module docs, step 2): left of the rightmost candidate by more than
+/// its error, in the gap to the next, outside every candidate's error disc.
+fn counting_line(candidates: &[Root], floor: Option<f64>) -> f64 {
+    let Some(first) = candidates.first() else {
+        return floor.unwrap_or(0.0);
+    };
+    let a_max = first.value.re;
+    let lo = candidates
+        .iter()
+        .map(|r| r.value.re - r.error)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let next = candidates
+        .iter()
+        .map(|r| r.value.re + r.error)
+        .filter(|&hi| hi < lo)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut delta = 0.1 * (1.0 + a_max.abs());
+    if next.is_finite() {
+        delta = delta.min(0.5 * (lo - next));
+    }
+    let mut c = lo - delta;
+    for _ in 0..=candidates.len() {
+        match candidates
+            .iter()
+            .find(|r| r.value.re - r.error < c && r.value.re + r.error > c)
+        {
+            Some(r) => c = r.value.re - r.error - 0.01 * delta,
+            None => break,
+        }
+    }
+    match floor {
+        Some(f) => c.max(f),
+        None => c,
     }
 }
 
 struct MoreCandidates {
     next_nodes: usize,
     used_qpmr: bool,
+    /// For the QPmR source: the left end of the next probe rectangle.
+    probe: f64,
+    probes: usize,
 }
 
 impl MoreCandidates {
@@ -327,6 +578,29 @@ impl MoreCandidates {
                 *candidates = dedup_roots(std::mem::take(candidates));
                 return Ok(true);
             }
+        }
+        if rect.is_none() && candidates.is_empty() && self.probes < 60 {
+            // QPmR probes right of `probe`, moving left until a root turns up.
+            self.probes += 1;
+            let c = self.probe;
+            let bound = root_modulus_bound(problem, c);
+            if !bound.is_finite() {
+                return Ok(false);
+            }
+            let top = bound * (1.0 + 1e-6) + 1e-6;
+            let region = Region::new(c, top.max(c + 1e-3), 0.0, top.max(1e-3))?;
+            let r = Qpmr::default().find(problem, &region)?;
+            stats.absorb(&r.stats);
+            notes.push(format!(
+                "qpmr on {region}: {} roots, count {}, {}",
+                r.roots.len(),
+                r.count.map_or_else(|| "unknown".to_string(), |n| n.to_string()),
+                r.stop_reason
+            ));
+            candidates.extend(r.roots.into_iter().map(fold));
+            *candidates = dedup_roots(std::mem::take(candidates));
+            self.probe = c - c.abs().max(1.0);
+            return Ok(true);
         }
         if let (Some(rect), false) = (rect, self.used_qpmr) {
             self.used_qpmr = true;
