@@ -118,6 +118,31 @@ impl CoupledSystem {
             .expect("validated parameters and tuning give finite square matrices")
     }
 
+    /// Why `s = 0` is an exact characteristic root, when the parameters make it one: the
+    /// constant term of `det M(s)`, `k_1 (k_a - g_p) / (J_a J_1)` (corrected eq. 17), vanishes
+    /// exactly when `k_1 = 0` (the primary has no ground spring: a rigid-body mode) or
+    /// `g_p = k_a` (the absorber's net stiffness is zero). Floating-point matrices cannot show
+    /// this exactly, the closed form can.
+    pub fn exact_zero_root(&self) -> Option<String> {
+        if self.params.k_1 == 0.0 {
+            Some("s = 0 is an exact root: k_1 = 0 leaves the primary a rigid-body mode (det M(0) = k_1 (k_a - g_p) / (J_a J_1) = 0)".into())
+        } else if self.params.k_a - self.tuning.g_p == 0.0 {
+            Some("s = 0 is an exact root: g_p = k_a leaves the absorber no net stiffness (det M(0) = k_1 (k_a - g_p) / (J_a J_1) = 0)".into())
+        } else {
+            None
+        }
+    }
+
+    /// The root finders' problem: [`CoupledSystem::linear_system`] with the exact zero root
+    /// of [`CoupledSystem::exact_zero_root`] when there is one.
+    pub fn root_problem(&self) -> spectral::roots::Problem {
+        let problem = spectral::roots::Problem::from_system(self.linear_system());
+        match self.exact_zero_root() {
+            Some(reason) => problem.with_exact_zero_root(reason),
+            None => problem,
+        }
+    }
+
     /// The complex frequency response `X(j w) = M(j w)^{-1} B` of the state to `f = e^{j w t}`;
     /// `None` when `M(j w)` is singular (a root on the imaginary axis at `w`).
     pub fn frequency_response(&self, omega: f64) -> Option<Vec<Complex64>> {

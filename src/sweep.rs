@@ -36,7 +36,6 @@ use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::brent::BrentRoot;
 use num_complex::Complex64;
 use rayon::prelude::*;
-use spectral::roots::Problem;
 
 use crate::coupled::CoupledSystem;
 use crate::error::{Error, ModelError};
@@ -242,7 +241,7 @@ pub fn abscissa_at(
         Err(ModelError::NegativeDelayBranch { tau, .. }) => return Ok(Err(tau)),
         Err(e) => return Err(e.into()),
     };
-    let problem = Problem::from_system(CoupledSystem::new(*params, t).linear_system());
+    let problem = CoupledSystem::new(*params, t).root_problem();
     Ok(Ok(abscissa_with_guesses(&problem, method, guesses)?))
 }
 

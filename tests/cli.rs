@@ -254,7 +254,6 @@ fn roots_and_abscissa_reject_bad_input_with_status_2() {
             "--method",
             "qpmr",
         ],
-        &["abscissa", "docs/examples/neutral.toml"],
         &[
             "abscissa",
             "docs/examples/resonator.toml",

@@ -49,7 +49,10 @@ fn free_transient_decays_at_the_certified_abscissa() {
         let sys = cs.linear_system();
         let a = abscissa(&Problem::from_system(sys.clone()), AbscissaMethod::Spectral).unwrap();
         assert!(a.certified && a.stable == Some(true));
-        let lambda = a.rightmost.value;
+        let lambda = a
+            .rightmost
+            .expect("a retarded problem has a rightmost root")
+            .value;
         // Free motion from a displaced absorber; sample well after the fast modes (Re < -20).
         let d = 2.0 * PI / lambda.im / 16.0;
         let t0 = 1.0;

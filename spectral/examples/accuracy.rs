@@ -118,14 +118,15 @@ fn main() {
             let rm = rightmost(&problem, &Default::default()).unwrap();
             let around = Region::new(rm.abscissa - 50.0, rm.abscissa + 50.0, 0.0, 3000.0).unwrap();
             let reference = Qpmr::default().find(&problem, &around).unwrap();
-            let rm_err = (rm.rightmost.value - reference.roots[0].value).norm();
+            let rm_err =
+                (rm.rightmost.expect("rightmost root").value - reference.roots[0].value).norm();
             println!(
                 "- wbar {wbar} {}: {} roots, both certified {}, max rel. difference {diff:.1e}, \
                  max residual {res:.1e}; rightmost {:.6} (certified {}) differs from QPmR's (on [a-50, a+50] x [0, 3000]) by {rm_err:.1e}",
                 if extended { "extended" } else { "classical" },
                 a.roots.len(),
                 a.certified && b.certified,
-                rm.rightmost.value,
+                rm.rightmost.expect("rightmost root").value,
                 rm.certified
             );
         }
@@ -143,7 +144,7 @@ fn main() {
         .max_by(|a, b| a.re.total_cmp(&b.re))
         .unwrap();
     let reference = newton(&q, s0, &NewtonOptions::default())
-        .root
+        .root()
         .unwrap()
         .value;
     for n in [2usize, 4, 6, 8, 10, 12, 16, 20] {

@@ -41,7 +41,7 @@ impl RootFinder for LatticeNewton {
                 let o = newton(q, s0, &NewtonOptions::default());
                 stats.evaluations += o.evaluations;
                 stats.newton_iterations += o.iterations;
-                if let Some(r) = o.root {
+                if let Some(r) = o.root() {
                     let tol = 1e-9 * (1.0 + r.value.norm());
                     if region.contains_with_tolerance(r.value, tol)
                         && !roots.iter().any(|x| (x.value - r.value).norm() < tol)

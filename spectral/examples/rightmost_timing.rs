@@ -74,7 +74,8 @@ fn main() {
             let warm = t.elapsed().as_secs_f64() / reps as f64 * 1e3;
             let region = Region::new(rm.abscissa - 50.0, rm.abscissa + 50.0, 0.0, 3000.0).unwrap();
             let reference = Qpmr::default().find(&problem, &region).unwrap();
-            let err = (reference.roots[0].value - rm.rightmost.value).norm();
+            let err =
+                (reference.roots[0].value - rm.rightmost.expect("rightmost root").value).norm();
             println!(
                 "| {wbar} | {} | {:.12} | {err:.1e} | {cold:.3} | {warm:.3} |",
                 if extended { "extended" } else { "classical" },

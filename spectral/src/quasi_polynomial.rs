@@ -53,6 +53,70 @@ impl fmt::Display for DelayType {
 pub struct QuasiPolynomial {
     delays: Vec<f64>,
     coefficients: Vec<Vec<f64>>,
+    /// For a quasi-polynomial computed in floating point (an expansion of `det M(s)`), a bound
+    /// on the error of its coefficients; `None` for the user's exact data.
+    error_model: Option<std::sync::Arc<ErrorModel>>,
+}
+
+/// A bound on the error of a quasi-polynomial whose coefficients were computed in floating
+/// point from a matrix `M(s) = s I - A_0 - sum_k A_k e^{-s tau_k}` (the exact expansion of its
+/// determinant, [`crate::LinearDelaySystem::characteristic_quasi_polynomial`]).
+///
+/// Each coefficient is a sum of signed products of matrix entries (the Leibniz terms), so its
+/// rounding error is at most `gamma` times the sum of the products' moduli; summed with the
+/// weights `|s|^i |e^{-s tau_j}|`, those moduli make the permanent of `|M|(s)` (entries
+/// `|s| delta_ij + |A_0|_ij + sum_k |A_k|_ij e^{-Re(s) tau_k}`). So the computed expansion
+/// differs from `det M(s)` by at most `gamma perm |M|(s)`, `gamma = 4 n eps`
+/// ([`ErrorModel::bound`]). Cancellation that leaves a coefficient at exactly zero is covered:
+/// the bound does not depend on the computed values. The permanent is kept expanded, as terms
+/// `c |s|^p e^{-Re(s) d}` with `c >= 0` ([`ErrorModel::Permanent`]); for large systems the
+/// product of the row sums of `|M|(s)`, a larger bound, stands in ([`ErrorModel::RowSums`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ErrorModel {
+    /// The expanded permanent: `(p, d, c)` for each term `c |s|^p e^{-Re(s) d}`.
+    Permanent {
+        /// The terms.
+        terms: Vec<(u32, f64, f64)>,
+        /// The dimension `n`.
+        dim: usize,
+    },
+    /// `prod_i (|s| + sum_k row_sums[i][k] e^{-Re(s) delays[k]})`.
+    RowSums {
+        /// `row_sums[i][k]`: the `i`-th row sum of `|A_k|` (`k = 0` for `A_0`).
+        row_sums: Vec<Vec<f64>>,
+        /// The delays `tau_k` of the matrices (`tau_0 = 0`).
+        delays: Vec<f64>,
+    },
+}
+
+impl ErrorModel {
+    /// The bound on `|computed h(s) - det M(s)|` of the type docs.
+    pub fn bound(&self, s: Complex64) -> f64 {
+        let r = s.norm();
+        match self {
+            ErrorModel::Permanent { terms, dim } => {
+                let sum: f64 = terms
+                    .iter()
+                    .map(|&(p, d, c)| {
+                        let w = if d == 0.0 { 1.0 } else { (-s.re * d).exp() };
+                        c * r.powi(p as i32) * w
+                    })
+                    .sum();
+                4.0 * *dim as f64 * f64::EPSILON * sum
+            }
+            ErrorModel::RowSums { row_sums, delays } => {
+                let weights: Vec<f64> = delays
+                    .iter()
+                    .map(|&t| if t == 0.0 { 1.0 } else { (-s.re * t).exp() })
+                    .collect();
+                let product: f64 = row_sums
+                    .iter()
+                    .map(|row| r + row.iter().zip(&weights).map(|(a, w)| a * w).sum::<f64>())
+                    .product();
+                4.0 * row_sums.len() as f64 * f64::EPSILON * product
+            }
+        }
+    }
 }
 
 impl QuasiPolynomial {
@@ -120,7 +184,19 @@ impl QuasiPolynomial {
         Ok(Self {
             delays: kept_delays,
             coefficients: kept_coefficients,
+            error_model: None,
         })
+    }
+
+    /// The same quasi-polynomial, marked as computed in floating point with the error `model`.
+    pub fn with_error_model(mut self, model: ErrorModel) -> Self {
+        self.error_model = Some(std::sync::Arc::new(model));
+        self
+    }
+
+    /// The error model, for a quasi-polynomial computed in floating point.
+    pub fn error_model(&self) -> Option<&ErrorModel> {
+        self.error_model.as_deref()
     }
 
     /// The delays `tau_j`, strictly increasing.

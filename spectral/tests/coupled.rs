@@ -69,7 +69,7 @@ fn rightmost_is_certified_and_matches_qpmr() {
                 (top.value.re - rm.abscissa).abs() <= 1e-12 * (1.0 + rm.abscissa.abs()),
                 "{tag}: {} vs {}",
                 top.value,
-                rm.rightmost.value
+                rm.rightmost.expect("rightmost root").value
             );
             assert_eq!(rm.stable, Some(rm.abscissa < 0.0));
             // Restarting from the roots located certifies without a collocation.

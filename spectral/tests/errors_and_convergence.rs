@@ -118,7 +118,7 @@ fn spectral_error_decreases_geometrically_in_n() {
         .max_by(|a, b| a.re.total_cmp(&b.re))
         .unwrap();
     let reference = newton(&q, start, &NewtonOptions::default())
-        .root
+        .root()
         .unwrap()
         .value;
     assert!(q.eval(reference).norm() < 1e-12 * q.eval_scale(reference));

@@ -43,7 +43,7 @@ fn s_plus_exp_rightmost_is_w0_of_minus_one() {
     assert!(rm.certified, "{:?}", rm.notes);
     assert_eq!(rm.stable, Some(true));
     let w = Complex64::new(-0.3181315052047641, 1.3372357014306895);
-    assert!((rm.rightmost.value - w).norm() < 1e-14);
+    assert!((rm.rightmost.expect("rightmost root").value - w).norm() < 1e-14);
 }
 
 /// Winding number by plain uniform sampling of the boundary (no adaptivity, no edge moves): an
@@ -114,8 +114,9 @@ fn chain_bound_with_several_delayed_leading_terms() {
     )
     .unwrap();
     let (c, exact) = spectral::roots::chain_bound(&q).unwrap();
-    assert!(!exact);
-    assert!((c + 2f64.ln()).abs() < 1e-10, "c_D = {c}");
+    // Commensurate delays: the polynomial's roots give c_D exactly (up to a 1e-9 margin).
+    assert!(exact);
+    assert!(c >= -(2f64.ln()) && c + 2f64.ln() < 1e-8, "c_D = {c}");
 }
 
 #[test]

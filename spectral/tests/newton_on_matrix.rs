@@ -25,7 +25,7 @@ fn scalar_roots_are_lambert_w_values() {
             let exact = a + lambert_w(k, Complex64::new(b * tau * (-a * tau).exp(), 0.0)) / tau;
             let guess = exact * (1.0 + 1e-3) + Complex64::new(1e-3, -1e-3);
             let out = newton_on_matrix(&sys, guess, &NewtonOptions::default());
-            let root = out.root.expect("converges");
+            let root = out.root().expect("converges");
             assert!(
                 (root.value - exact).norm() <= 1e-12 * (1.0 + exact.norm()),
                 "({a}, {b}, {tau}) k = {k}: {} vs {exact}",
@@ -64,14 +64,14 @@ fn agrees_with_newton_on_the_expansion_for_systems_with_three_delays() {
     for re in [-1.0, -0.5, 0.0] {
         for im in [0.0, 2.0, 5.0, 9.0] {
             let guess = Complex64::new(re, im);
-            let Some(a) = newton(&q, guess, &opts).root else {
+            let Some(a) = newton(&q, guess, &opts).root() else {
                 continue;
             };
             if a.multiplicity != 1 {
                 continue;
             }
             let b = newton_on_matrix(&sys, a.value + Complex64::new(1e-4, 1e-4), &opts)
-                .root
+                .root()
                 .expect("converges from near a simple root");
             assert!(
                 (a.value - b.value).norm() <= 1e-11 * (1.0 + a.value.norm()),
@@ -102,6 +102,6 @@ fn converges_quadratically() {
         exact + Complex64::new(1e-2, 1e-2),
         &NewtonOptions::default(),
     );
-    assert!(out.root.is_some());
+    assert!(out.root().is_some());
     assert!(out.iterations <= 7, "{} iterations", out.iterations);
 }

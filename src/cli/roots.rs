@@ -48,6 +48,7 @@ pub struct AbscissaArgs {
 pub(crate) fn root_problem(problem: &Problem) -> RootProblem {
     match &problem.kind {
         ProblemKind::QuasiPolynomial(q) => RootProblem::from_quasi_polynomial(q.clone()),
+        ProblemKind::Resonator(c) => c.root_problem(),
         _ => RootProblem::from_system(problem.linear_system().expect("systems have one")),
     }
 }
@@ -138,13 +139,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
     let rp = root_problem(&problem);
     let result = finder.find(&rp, &region).map_err(spectral_error)?;
     if args.json {
-        let roots: Vec<Value> = result
-            .roots
-            .iter()
-            .map(|r| {
-                root_json(r)
-            })
-            .collect();
+        let roots: Vec<Value> = result.roots.iter().map(root_json).collect();
         let v = json!({
             "file": problem.path.display().to_string(),
             "method": result.method,
@@ -186,7 +181,11 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         out.push(format!(
             "c_D        {} ({}: every neutral root chain has Re s <= c_D)",
             fmt_num(c),
-            if exact { "exact" } else { "rigorous upper bound" }
+            if exact {
+                "exact"
+            } else {
+                "rigorous upper bound"
+            }
         ));
     }
     out.push(format!(
@@ -258,7 +257,11 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
         out.push(format!(
             "c_D        {} ({})",
             fmt_num(c),
-            if exact { "exact" } else { "rigorous upper bound" }
+            if exact {
+                "exact"
+            } else {
+                "rigorous upper bound"
+            }
         ));
     }
     out.push(format!("certified  {}", a.certified));

@@ -206,7 +206,13 @@ pub fn count_roots_symmetric(
 ) -> Result<RootCount, CountError> {
     let (mut c, mut right, mut top) = (re_min, re_max, im_top);
     let size = (right - c).max(top);
-    if !(size > 0.0) || !size.is_finite() || !(right > c) || !(top > 0.0) {
+    if !size.is_finite()
+        || size.is_nan()
+        || size <= 0.0
+        || right.partial_cmp(&c) != Some(std::cmp::Ordering::Greater)
+        || top.is_nan()
+        || top <= 0.0
+    {
         return Err(CountError::NotInteger(f64::NAN));
     }
     let tau_max = q.max_delay();
@@ -307,7 +313,10 @@ fn edge_phase(
         *ev += 1;
         let s = a + dir * t;
         let (h, dh) = q.eval_with_derivative(s);
-        if h.norm() <= 1e-13 * q.eval_scale(s) || !h.is_finite() {
+        if h.norm() <= 1e-13 * q.eval_scale(s)
+            || !h.is_finite()
+            || h.norm() <= 4.0 * super::verify::rounding_floor(q, s)
+        {
             None
         } else {
             Some((h, dh / h * dir))
@@ -369,7 +378,7 @@ pub(crate) fn count_in_disc(
     robust_factor: f64,
     evaluations: &mut u64,
 ) -> Option<usize> {
-    if !(radius > 0.0) || !radius.is_finite() || !centre.is_finite() {
+    if radius.is_nan() || radius <= 0.0 || !radius.is_finite() || !centre.is_finite() {
         return None;
     }
     let point = |t: f64| centre + Complex64::from_polar(radius, 2.0 * PI * t);

@@ -36,7 +36,7 @@ use num_complex::Complex64;
 
 use crate::error::SpectralError;
 use crate::linear_system::{DelayedTerm, LinearDelaySystem};
-use crate::quasi_polynomial::{DelayType, QuasiPolynomial};
+use crate::quasi_polynomial::{DelayType, ErrorModel, QuasiPolynomial};
 
 pub mod argument;
 pub(crate) mod eval;
@@ -278,6 +278,8 @@ pub struct Problem {
     given_system: Option<LinearDelaySystem>,
     /// The companion system of a quasi-polynomial problem, built on first use.
     companion: std::sync::OnceLock<Option<LinearDelaySystem>>,
+    /// A model's proof that `s = 0` is an exact root ([`Problem::with_exact_zero_root`]).
+    known_zero_root: Option<String>,
 }
 
 /// Largest companion system built for a quasi-polynomial problem, in matrix entries summed
@@ -288,10 +290,14 @@ impl Problem {
     /// A problem given by its linear delay system; the quasi-polynomial is the exact expansion
     /// of `det M(s)`.
     pub fn from_system(system: LinearDelaySystem) -> Self {
+        let model = expansion_error_model(&system);
         Self {
-            quasi_polynomial: system.characteristic_quasi_polynomial(),
+            quasi_polynomial: system
+                .characteristic_quasi_polynomial()
+                .with_error_model(model),
             given_system: Some(system),
             companion: std::sync::OnceLock::new(),
+            known_zero_root: None,
         }
     }
 
@@ -304,6 +310,7 @@ impl Problem {
             quasi_polynomial,
             given_system: None,
             companion: std::sync::OnceLock::new(),
+            known_zero_root: None,
         }
     }
 
@@ -338,9 +345,21 @@ impl Problem {
         self.given_system.is_some()
     }
 
+    /// The same problem, with a model's proof that `s = 0` is an exact root (for instance a
+    /// closed form of `det M(0)` that vanishes for the model's parameters, a rigid-body mode),
+    /// which floating-point data cannot always show: the verdict is then "not asymptotically
+    /// stable" with `reason`.
+    pub fn with_exact_zero_root(mut self, reason: impl Into<String>) -> Self {
+        self.known_zero_root = Some(reason.into());
+        self
+    }
+
     /// Why `s = 0` is an exact root, when the problem's own data prove it
-    /// ([`verify::exact_zero_root`]).
+    /// ([`verify::exact_zero_root`]) or a model said so ([`Problem::with_exact_zero_root`]).
     pub fn exact_zero_root(&self) -> Option<String> {
+        if let Some(reason) = &self.known_zero_root {
+            return Some(reason.clone());
+        }
         match &self.given_system {
             Some(sys) => verify::exact_zero_root(None, Some(sys)),
             None => verify::exact_zero_root(Some(&self.quasi_polynomial), None),
@@ -351,6 +370,91 @@ impl Problem {
     pub fn delay_type(&self) -> DelayType {
         self.quasi_polynomial.delay_type()
     }
+}
+
+/// Systems up to this dimension get the expanded permanent as their error model; larger ones
+/// the product of row sums ([`ErrorModel`]).
+const PERMANENT_MAX_DIM: usize = 10;
+
+/// The error model of the expansion of `det M(s)` ([`ErrorModel`]): the permanent of `|M|`
+/// expanded by a dynamic programme over column subsets (rows in order; a state is the set of
+/// columns used, with its polynomial in `|s|` and the delay sums), for small systems.
+fn expansion_error_model(system: &LinearDelaySystem) -> ErrorModel {
+    let n = system.dim();
+    let mats: Vec<(f64, &DMatrix<f64>)> = std::iter::once((0.0, system.a0()))
+        .chain(system.delayed().iter().map(|t| (t.tau, &t.matrix)))
+        .collect();
+    if n > PERMANENT_MAX_DIM {
+        return ErrorModel::RowSums {
+            row_sums: (0..n)
+                .map(|i| {
+                    mats.iter()
+                        .map(|(_, a)| a.row(i).iter().map(|x| x.abs()).sum())
+                        .collect()
+                })
+                .collect(),
+            delays: mats.iter().map(|(t, _)| *t).collect(),
+        };
+    }
+    // A polynomial: (power of |s|, delay multiplicities) -> coefficient, ordered for
+    // reproducible sums.
+    type Poly = std::collections::BTreeMap<(u32, Vec<u8>), f64>;
+    let k = mats.len() - 1;
+    let mut dp: Vec<Option<Poly>> = vec![None; 1 << n];
+    let mut unit = Poly::new();
+    unit.insert((0, vec![0; k]), 1.0);
+    dp[0] = Some(unit);
+    for mask in 0..(1usize << n) {
+        let row = mask.count_ones() as usize;
+        if row >= n {
+            continue;
+        }
+        let Some(poly) = dp[mask].take() else {
+            continue;
+        };
+        for col in 0..n {
+            if mask & (1 << col) != 0 {
+                continue;
+            }
+            // |M|_{row, col} = delta r + |A0| + sum_k |A_k| w_k.
+            let mut entry: Vec<(u32, Option<usize>, f64)> = Vec::new();
+            if row == col {
+                entry.push((1, None, 1.0));
+            }
+            for (idx, (_, a)) in mats.iter().enumerate() {
+                let v = a[(row, col)].abs();
+                if v > 0.0 {
+                    entry.push((0, idx.checked_sub(1), v));
+                }
+            }
+            if entry.is_empty() {
+                continue;
+            }
+            let target = dp[mask | (1 << col)].get_or_insert_with(Poly::new);
+            for ((p, mult), c) in &poly {
+                for &(dp_pow, delay, v) in &entry {
+                    let mut m = mult.clone();
+                    if let Some(d) = delay {
+                        m[d] = m[d].saturating_add(1);
+                    }
+                    *target.entry((p + dp_pow, m)).or_insert(0.0) += c * v;
+                }
+            }
+        }
+    }
+    let full = dp[(1 << n) - 1].take().unwrap_or_default();
+    let terms = full
+        .into_iter()
+        .map(|((p, mult), c)| {
+            let d: f64 = mult
+                .iter()
+                .zip(&mats[1..])
+                .map(|(&m, (tau, _))| f64::from(m) * tau)
+                .sum();
+            (p, d, c)
+        })
+        .collect();
+    ErrorModel::Permanent { terms, dim: n }
 }
 
 /// The companion-form system of a retarded quasi-polynomial of degree `n >= 1`.
@@ -480,6 +584,9 @@ pub fn chain_bound(q: &QuasiPolynomial) -> Option<(f64, bool)> {
     }
     let m: Vec<f64> = a[1..].iter().map(|aj| (aj / a[0]).abs()).collect();
     let r: Vec<f64> = delays[1..].iter().map(|t| t - delays[0]).collect();
+    if let Some(c) = commensurate_chain_bound(&a, &r) {
+        return Some((c, true));
+    }
     let f = |c: f64| {
         m.iter()
             .zip(&r)
@@ -506,6 +613,55 @@ pub fn chain_bound(q: &QuasiPolynomial) -> Option<(f64, bool)> {
         }
     }
     Some((hi + 4.0 * f64::EPSILON * (1.0 + hi.abs()), false))
+}
+
+/// The chain bound for commensurate delays `r_j = n_j r` (integers `n_j <= 64`, matched to
+/// `1e-12` relative): with `z = e^{-s r}` the difference equation is the polynomial
+/// `a_0 + sum_j a_j z^{n_j}`, whose roots `z_k` give the chains' real parts `-ln|z_k| / r`
+/// exactly; the largest, plus `1e-9 (1 + |c|)` for the eigenvalue error of the companion
+/// matrix. `None` when the delays are not commensurate in that sense.
+fn commensurate_chain_bound(a: &[f64], r: &[f64]) -> Option<f64> {
+    let r_min = r.iter().copied().fold(f64::INFINITY, f64::min);
+    if r_min.is_nan() || r_min <= 0.0 {
+        return None;
+    }
+    for k in 1..=64u32 {
+        let base = r_min / f64::from(k);
+        let n: Vec<u32> = r.iter().map(|&rj| (rj / base).round() as u32).collect();
+        let fits = r.iter().zip(&n).all(|(&rj, &nj)| {
+            (1..=64).contains(&nj) && (rj - f64::from(nj) * base).abs() <= 1e-12 * rj
+        });
+        if !fits {
+            continue;
+        }
+        let deg = *n.iter().max()? as usize;
+        // p(z) = a_0 + sum_j a_j z^{n_j}, ascending.
+        let mut p = vec![0.0; deg + 1];
+        p[0] = a[0];
+        for (&nj, &aj) in n.iter().zip(&a[1..]) {
+            p[nj as usize] += aj;
+        }
+        if p[deg] == 0.0 {
+            return None;
+        }
+        let companion = DMatrix::from_fn(deg, deg, |i, j| {
+            if i == deg - 1 {
+                -p[j] / p[deg]
+            } else if j == i + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let roots = companion.complex_eigenvalues();
+        let c = roots
+            .iter()
+            .filter(|z| z.norm() > 0.0)
+            .map(|z| -z.norm().ln() / base)
+            .fold(f64::NEG_INFINITY, f64::max);
+        return c.is_finite().then(|| c + 1e-9 * (1.0 + c.abs()));
+    }
+    None
 }
 
 /// A root finder: one method of locating the roots of a [`Problem`] in a [`Region`].
@@ -695,10 +851,7 @@ pub(crate) fn assemble(
             let mut notes = c.notes;
             // A root whose error disc crosses the boundary may lie on either side of it: the
             // count cannot confirm the list then.
-            let straddling = kept
-                .iter()
-                .filter(|r| straddles(&c.region, r))
-                .count();
+            let straddling = kept.iter().filter(|r| straddles(&c.region, r)).count();
             if straddling > 0 {
                 notes.push(format!(
                     "{straddling} roots lie within their error bound of the boundary of {}: not certified",

@@ -48,7 +48,9 @@ use num_complex::Complex64;
 
 use super::argument::count_roots_symmetric;
 use super::newton::{polish_all, NewtonOptions};
-use super::{chain_bound, dedup_roots, ArgumentOptions, Problem, Qpmr, Region, Root, RootFinder, Stats};
+use super::{
+    chain_bound, dedup_roots, ArgumentOptions, Problem, Qpmr, Region, Root, RootFinder, Stats,
+};
 use crate::collocation::generator_eigenvalues;
 use crate::error::SpectralError;
 use crate::quasi_polynomial::{DelayType, QuasiPolynomial};
@@ -174,7 +176,7 @@ fn cauchy_bound(q: &QuasiPolynomial, c: f64) -> f64 {
             d -= row[n].abs() / lead * w;
         }
     }
-    if !(d > 0.0) || b.iter().any(|x| !x.is_finite()) {
+    if d.is_nan() || d <= 0.0 || b.iter().any(|x| !x.is_finite()) {
         return f64::INFINITY;
     }
     for bi in b.iter_mut() {
@@ -220,10 +222,7 @@ pub fn verdict(
     chain: Option<(f64, bool)>,
 ) -> (Option<bool>, String) {
     if let Some(why) = exact_zero {
-        return (
-            Some(false),
-            format!("not asymptotically stable: {why}"),
-        );
+        return (Some(false), format!("not asymptotically stable: {why}"));
     }
     if let Some(r) = roots
         .iter()
@@ -390,25 +389,29 @@ pub fn rightmost_with_guesses(
             im_min: 0.0,
             im_max: top,
         };
-        let (count, counted_region) =
-            match count_roots_symmetric(q, rect.re_min, rect.re_max, rect.im_max, &options.argument)
-            {
-                Ok(rc) => {
-                    stats.evaluations += rc.evaluations;
-                    notes.extend(rc.notes);
-                    (Some(rc.count), rc.region)
-                }
-                Err(e) => {
-                    notes.push(format!("argument principle failed on {rect}: {e}"));
-                    (
-                        None,
-                        Region {
-                            im_min: -rect.im_max,
-                            ..rect
-                        },
-                    )
-                }
-            };
+        let (count, counted_region) = match count_roots_symmetric(
+            q,
+            rect.re_min,
+            rect.re_max,
+            rect.im_max,
+            &options.argument,
+        ) {
+            Ok(rc) => {
+                stats.evaluations += rc.evaluations;
+                notes.extend(rc.notes);
+                (Some(rc.count), rc.region)
+            }
+            Err(e) => {
+                notes.push(format!("argument principle failed on {rect}: {e}"));
+                (
+                    None,
+                    Region {
+                        im_min: -rect.im_max,
+                        ..rect
+                    },
+                )
+            }
+        };
         let c_counted = counted_region.re_min;
         let inside: Vec<Root> = candidates
             .iter()
@@ -420,7 +423,13 @@ pub fn rightmost_with_guesses(
             .any(|r| r.value.re - r.error < c_counted && r.value.re + r.error > c_counted);
         let expected: usize = inside
             .iter()
-            .map(|r| if r.value.im == 0.0 { r.multiplicity } else { 2 * r.multiplicity })
+            .map(|r| {
+                if r.value.im == 0.0 {
+                    r.multiplicity
+                } else {
+                    2 * r.multiplicity
+                }
+            })
             .sum();
         let certified = count == Some(expected) && !straddling;
         let missing = count.is_none_or(|n| n > expected) || straddling;
@@ -594,7 +603,8 @@ impl MoreCandidates {
             notes.push(format!(
                 "qpmr on {region}: {} roots, count {}, {}",
                 r.roots.len(),
-                r.count.map_or_else(|| "unknown".to_string(), |n| n.to_string()),
+                r.count
+                    .map_or_else(|| "unknown".to_string(), |n| n.to_string()),
                 r.stop_reason
             ));
             candidates.extend(r.roots.into_iter().map(fold));

@@ -8,7 +8,9 @@
 //! # Simple roots
 //! At a point `s` with computed value `h(s)`, evaluation in floating point is wrong by at most
 //! about the *rounding floor* `phi(s) = K eps sum_j |p_j|(|s|) |e^{-s tau_j}|`
-//! ([`rounding_floor`], `K = 4 (deg + terms)`, `eps = 2^-52`), so the exact `|h(s)|` is at most
+//! ([`rounding_floor`], `K = 4 (deg + terms)`, `eps = 2^-52`), raised for an expansion of
+//! `det M(s)` to the bound on its coefficients' error
+//! ([`crate::quasi_polynomial::ErrorModel`]), so the exact `|h(s)|` is at most
 //! `|h(s)| + phi(s)`. The Newton-Kantorovich argument to first order puts the root within
 //! `eta = (|h(s)| + phi(s)) / |h'(s)|`; the step is trusted only where the second-order term is
 //! small, `|h''(s)| 2 eta <= |h'(s)| / 2`, and the reported bound is `2 eta`. Where that test
@@ -57,10 +59,16 @@ use super::Root;
 use crate::linear_system::LinearDelaySystem;
 use crate::quasi_polynomial::QuasiPolynomial;
 
-/// The model of the evaluation error of `q` at `s` (module docs).
+/// The model of the evaluation error of `q` at `s` (module docs), including the error of its
+/// coefficients when they were computed in floating point
+/// ([`crate::quasi_polynomial::ErrorModel`]).
 pub fn rounding_floor(q: &QuasiPolynomial, s: Complex64) -> f64 {
     let k = 4.0 * (q.degree() + q.num_terms()) as f64;
-    k * f64::EPSILON * q.eval_scale(s)
+    let evaluation = k * f64::EPSILON * q.eval_scale(s);
+    match q.error_model() {
+        Some(m) => evaluation.max(m.bound(s)),
+        None => evaluation,
+    }
 }
 
 /// `|h(s)| / sum_j |p_j|(|s|) |e^{-s tau_j}|`, and 0 where `h(s)` is exactly zero (the ratio is
@@ -78,13 +86,15 @@ pub fn relative_residual(q: &QuasiPolynomial, h: Complex64, s: Complex64) -> f64
 }
 
 /// Largest multiplicity handled (the derivative evaluation supports order 16).
-pub(crate) const MAX_MULTIPLICITY: usize = 15;
+pub const MAX_MULTIPLICITY: usize = 15;
 
 /// What [`verify_root`] returns: the verified roots (none when the point is not a root, several
 /// when a suspected cluster separates) and the evaluations spent.
 #[derive(Debug, Clone, Default)]
-pub(crate) struct Verification {
+pub struct Verification {
+    /// The verified roots.
     pub roots: Vec<Root>,
+    /// Evaluations of `h` and its derivatives spent.
     pub evaluations: u64,
 }
 
@@ -105,7 +115,7 @@ fn simple_bound(q: &QuasiPolynomial, s: Complex64, ev: &mut u64) -> Option<(f64,
 /// Verifies the point `s` that Newton's method reached, with multiplicity estimate `m`
 /// (module docs). `residual_tolerance` is the largest relative residual accepted for a simple
 /// root.
-pub(crate) fn verify_root(
+pub fn verify_root(
     q: &QuasiPolynomial,
     s: Complex64,
     m: usize,
@@ -179,6 +189,7 @@ fn verify_cluster(
     residual_tolerance: f64,
     ev: &mut u64,
 ) -> Vec<Root> {
+    let centre = polish_centre(q, centre, m, ev);
     let mut d = [Complex64::new(0.0, 0.0); 17];
     derivatives(q, centre, m, &mut d);
     *ev += 1;
@@ -234,7 +245,11 @@ fn verify_cluster(
     }
     // 2. One cluster, counted on the smallest robust disc whose count is stable.
     let first = (2.0 * spread).max(1e-14 * scale_s);
-    let first = if first.is_finite() { first } else { 1e-14 * scale_s };
+    let first = if first.is_finite() {
+        first
+    } else {
+        1e-14 * scale_s
+    };
     let mut radius = first;
     let mut previous: Option<(f64, usize)> = None;
     while radius <= 0.25 * scale_s {
@@ -294,6 +309,11 @@ fn tighten(
         best_r = r;
         r *= 0.5;
     }
+    // Newton's centre (a root of h^{(m-1)}) is the more accurate one for a true multiple root:
+    // keep it when its disc of the tightened radius holds the cluster as well.
+    if best_c != centre && robust_count(q, centre, best_r, ev) == Some(count) {
+        return (centre, best_r);
+    }
     (best_c, best_r)
 }
 
@@ -347,9 +367,43 @@ fn cluster_root(
     })
 }
 
-/// Newton's method on `h` alone (no multiplicity detection), to a relative step of `1e-15`.
+/// Newton's method on `h^{(m-1)}` from `centre` until its steps stop decreasing: the centre
+/// of an `m`-fold cluster, where that derivative has a simple root. The start is kept if the
+/// iteration wanders off (farther than `1e-3 (1 + |centre|)`).
+fn polish_centre(q: &QuasiPolynomial, centre: Complex64, m: usize, ev: &mut u64) -> Complex64 {
+    let mut d = [Complex64::new(0.0, 0.0); 17];
+    let mut s = centre;
+    let mut prev = f64::INFINITY;
+    for _ in 0..30 {
+        derivatives(q, s, m, &mut d);
+        *ev += 1;
+        let (g, dg) = (d[m - 1], d[m]);
+        if g == Complex64::new(0.0, 0.0) || dg == Complex64::new(0.0, 0.0) || !dg.is_finite() {
+            break;
+        }
+        let step = g / dg;
+        let size = step.norm();
+        if size.is_nan() || size >= prev {
+            break;
+        }
+        s -= step;
+        prev = size;
+        if size <= 1e-16 * (1.0 + s.norm()) {
+            break;
+        }
+    }
+    if s.is_finite() && (s - centre).norm() <= 1e-3 * (1.0 + centre.norm()) {
+        s
+    } else {
+        centre
+    }
+}
+
+/// Newton's method on `h` alone (no multiplicity detection), to a relative step of `1e-15` or
+/// until the steps stall at the noise level (below `1e-8` relative and no longer halving).
 fn plain_newton(q: &QuasiPolynomial, start: Complex64, ev: &mut u64) -> Option<Complex64> {
     let mut s = start;
+    let mut prev = f64::INFINITY;
     for _ in 0..50 {
         let (h, dh) = q.eval_with_derivative(s);
         *ev += 1;
@@ -364,9 +418,13 @@ fn plain_newton(q: &QuasiPolynomial, start: Complex64, ev: &mut u64) -> Option<C
         if !s.is_finite() {
             return None;
         }
-        if step.norm() <= 1e-15 * (1.0 + s.norm()) {
+        let size = step.norm();
+        if size <= 1e-15 * (1.0 + s.norm())
+            || (size < 1e-8 * (1.0 + s.norm()) && size >= 0.5 * prev)
+        {
             return Some(s);
         }
+        prev = size;
     }
     None
 }
@@ -445,13 +503,10 @@ fn exact_null_vector(sys: &LinearDelaySystem) -> Option<Vec<f64>> {
         return None;
     }
     let raw: Vec<f64> = (0..n).map(|j| vt[(k, j)]).collect();
-    let big = raw.iter().copied().fold(0.0f64, |a, x| {
-        if x.abs() > a.abs() {
-            x
-        } else {
-            a
-        }
-    });
+    let big = raw
+        .iter()
+        .copied()
+        .fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
     if big == 0.0 {
         return None;
     }
