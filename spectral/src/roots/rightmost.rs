@@ -368,8 +368,29 @@ pub fn rightmost_with_guesses(
             }
             continue;
         }
-        let c = counting_line(&candidates, c_floor);
-        let bound = root_modulus_bound(problem, c);
+        let mut c = counting_line(&candidates, c_floor);
+        let mut bound = root_modulus_bound(problem, c);
+        // Long delays make R(c) overflow left of the roots (e^{-c tau}): move the line towards
+        // the rightmost candidate, still left of its error disc, until the bound is finite.
+        if let Some(first) = candidates.first() {
+            let lo = first.value.re - first.error;
+            let mut gap = lo - c;
+            for _ in 0..40 {
+                if bound.is_finite() || gap <= 1e-300 {
+                    break;
+                }
+                gap *= 0.25;
+                let trial = lo - gap;
+                if candidates
+                    .iter()
+                    .any(|r| r.value.re - r.error < trial && r.value.re + r.error > trial)
+                {
+                    continue;
+                }
+                c = c_floor.map_or(trial, |f| trial.max(f));
+                bound = root_modulus_bound(problem, c);
+            }
+        }
         if !bound.is_finite() {
             return Err(SpectralError::NotApplicable {
                 method: "rightmost".into(),
