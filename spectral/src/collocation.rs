@@ -192,17 +192,35 @@ pub fn generator_matrix(
     }
 
     let mut m = Mat::<f64>::zeros(rows, rows);
+    fill_generator(system, nodes, |i, j, v| m[(i, j)] += v, |_| 1.0);
+    Ok(m)
+}
 
+/// Adds the entries of the collocation of the generator of the system with `A0` and every
+/// `A_k e^{-shift tau_k}` (`factor(tau_k)` gives the scalar multiplying `A_k`) through `add`.
+/// The differentiation rows do not depend on the factors.
+fn fill_generator<T: Copy + std::ops::Mul<f64, Output = T>>(
+    system: &LinearDelaySystem,
+    nodes: usize,
+    mut add: impl FnMut(usize, usize, T),
+    factor: impl Fn(f64) -> T,
+) where
+    f64: Into<T>,
+{
+    let n = system.dim();
+    let tau = system.max_delay();
+    let a0 = system.a0();
     // Block row 0: A0 u_0 + sum_k A_k sum_j l_j(-tau_k) u_j.
     for j in 0..n {
         for i in 0..n {
-            m[(i, j)] = a0[(i, j)];
+            add(i, j, a0[(i, j)].into());
         }
     }
     let mut l = vec![0.0; nodes + 1];
     for term in system.delayed() {
         // theta = -tau_k  <=>  x = 1 - 2 tau_k / tau.
         let x = 1.0 - 2.0 * term.tau / tau;
+        let f = factor(term.tau);
         lagrange_coefficients(x, nodes, &mut l);
         for (node_index, &lj) in l.iter().enumerate() {
             if lj == 0.0 {
@@ -213,7 +231,7 @@ pub fn generator_matrix(
                 for i in 0..n {
                     let a = term.matrix[(i, j)];
                     if a != 0.0 {
-                        m[(i, offset + j)] += lj * a;
+                        add(i, offset + j, f * (lj * a));
                     }
                 }
             }
@@ -234,13 +252,55 @@ pub fn generator_matrix(
             diagonal -= d;
             let value = scale * d;
             for r in 0..n {
-                m[(i * n + r, j * n + r)] = value;
+                add(i * n + r, j * n + r, value.into());
             }
         }
         let value = scale * diagonal;
         for r in 0..n {
-            m[(i * n + r, i * n + r)] = value;
+            add(i * n + r, i * n + r, value.into());
         }
+    }
+}
+
+/// The collocation of the generator of the shifted system
+/// `y'(t) = (A0 - shift I) y(t) + sum_k A_k e^{-shift tau_k} y(t - tau_k)`, whose solutions are
+/// `y = e^{-shift t} x` and whose characteristic roots are `s - shift` for the roots `s` of
+/// `det M(s)`: `det(z I - A0 + shift I - sum_k A_k e^{-(z + shift) tau_k}) = det M(z + shift)`.
+///
+/// Collocation resolves the roots of small modulus first (module docs), so this matrix resolves
+/// the roots `s` near `shift` with the `N` that [`nodes_for_radius`]-style rules give for
+/// `|s - shift| tau_max` instead of `|s| tau_max`. It is complex for a non-real shift, of the
+/// same size `n (N + 1)` as [`generator_matrix`].
+///
+/// # Errors
+/// As [`generator_matrix`].
+pub fn shifted_generator_matrix(
+    system: &LinearDelaySystem,
+    nodes: usize,
+    shift: Complex64,
+) -> Result<Mat<Complex64>, SpectralError> {
+    let n = system.dim();
+    let rows = checked_rows(n, nodes)?;
+    if system.max_delay() == 0.0 {
+        let real = generator_matrix(system, nodes)?;
+        return Ok(Mat::from_fn(n, n, |i, j| {
+            Complex64::from(real[(i, j)])
+                - if i == j {
+                    shift
+                } else {
+                    Complex64::new(0.0, 0.0)
+                }
+        }));
+    }
+    let mut m = Mat::<Complex64>::zeros(rows, rows);
+    fill_generator(
+        system,
+        nodes,
+        |i, j, v| m[(i, j)] += v,
+        |tau_k| (-shift * tau_k).exp(),
+    );
+    for i in 0..n {
+        m[(i, i)] -= shift;
     }
     Ok(m)
 }
@@ -330,6 +390,94 @@ pub fn generator_eigenvalues(
         });
     }
     real_eigenvalues(&m)
+}
+
+/// The eigenvalues of a complex square matrix by faer's dense complex Schur (QR) iteration.
+fn complex_eigenvalues(m: &Mat<Complex64>) -> Result<Vec<Complex64>, SpectralError> {
+    use faer::diag::Diag;
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{self, ComputeEigenvectors};
+
+    let size = m.nrows();
+    let par = if size >= 512 {
+        faer::Par::rayon(0)
+    } else {
+        faer::Par::Seq
+    };
+    let mut s = Diag::<Complex64>::zeros(size);
+    let mut buffer = MemBuffer::new(evd::evd_scratch::<Complex64>(
+        size,
+        ComputeEigenvectors::No,
+        ComputeEigenvectors::No,
+        par,
+        Default::default(),
+    ));
+    evd::evd_cplx(
+        m.as_ref(),
+        s.as_mut(),
+        None,
+        None,
+        par,
+        MemStack::new(&mut buffer),
+        Default::default(),
+    )
+    .map_err(|_| SpectralError::NotApplicable {
+        method: "dense eigenvalues of the shifted collocation matrix".into(),
+        reason: format!("the QR iteration did not converge for the {size} x {size} matrix"),
+    })?;
+    Ok(s.column_vector().iter().copied().collect())
+}
+
+/// The eigenvalues of [`shifted_generator_matrix`]`(system, nodes, shift)` plus `shift`: the
+/// approximations of the roots of `det M(s)`, most accurate near `shift`. A zero shift is
+/// [`generator_eigenvalues`] (real arithmetic).
+///
+/// # Errors
+/// As [`generator_eigenvalues`].
+pub fn shifted_generator_eigenvalues(
+    system: &LinearDelaySystem,
+    nodes: usize,
+    shift: Complex64,
+) -> Result<Vec<Complex64>, SpectralError> {
+    if shift == Complex64::new(0.0, 0.0) || system.max_delay() == 0.0 {
+        return generator_eigenvalues(system, nodes);
+    }
+    let m = shifted_generator_matrix(system, nodes, shift)?;
+    let mut largest = 0.0f64;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            let v = m[(i, j)];
+            if !(v.re.is_finite() && v.im.is_finite()) {
+                return Err(SpectralError::NonFinite {
+                    what: format!(
+                        "entry ({i}, {j}) of the shifted collocation matrix (N = {nodes})"
+                    ),
+                    value: if v.re.is_finite() { v.im } else { v.re },
+                });
+            }
+            largest = largest.max(v.re.abs().max(v.im.abs()));
+        }
+    }
+    if largest > MAX_ENTRY {
+        return Err(SpectralError::NotApplicable {
+            method: "spectral collocation".into(),
+            reason: format!(
+                "the shifted collocation matrix has entries up to {largest:.3e} (above \
+                 {MAX_ENTRY:.0e}); rescale time or the coefficients"
+            ),
+        });
+    }
+    Ok(complex_eigenvalues(&m)?
+        .into_iter()
+        .map(|z| z + shift)
+        .collect())
+}
+
+/// The number of Chebyshev intervals that resolves to about `1e-6` every eigenvalue with
+/// `|s| tau_max <= rho` (the rule of [`default_nodes`], unclamped): `rho / 2 + 3.5 rho^{1/3} + 2`,
+/// rounded up.
+pub fn nodes_for(rho: f64) -> f64 {
+    nodes_for_radius(rho).ceil()
 }
 
 /// Nodes needed to resolve the eigenvalues with `|s| tau_max <= rho` to about `1e-6` relative
