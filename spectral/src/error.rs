@@ -80,6 +80,23 @@ pub enum SpectralError {
         /// Bytes allowed.
         budget: u64,
     },
+    /// The work a method would need for this request exceeds the budget it was given (for
+    /// example the collocation size that a tall region or a long delay needs, see
+    /// [`crate::roots::SpectralOptions::max_eigenproblem_size`]). Another method may handle
+    /// the request (`auto` chooses by cost).
+    #[error("{method} gives up: {what} would be {needed:.3e}, above the budget of {budget:.3e} ({reason})")]
+    Budget {
+        /// The method's name.
+        method: String,
+        /// The quantity that exceeds the budget.
+        what: String,
+        /// How much of it the request needs.
+        needed: f64,
+        /// How much is allowed.
+        budget: f64,
+        /// Why that much is needed, and what to do instead.
+        reason: String,
+    },
     /// An unknown method name.
     #[error("unknown method `{0}`")]
     UnknownMethod(String),

@@ -11,7 +11,7 @@
 //! | `"qpmr"` | [`qpmr::Qpmr`] | grid mapping of the `Re h = 0` contours, `Im h` sign changes along them, Newton polish (Vyhlidal & Zitek 2009, 2014) |
 //! | `"spectral"` | [`spectral::SpectralFinder`] | Chebyshev collocation of the infinitesimal generator, Newton polish (Breda, Maset & Vermiglio 2005) |
 //! | `"newton"` | [`newton::NewtonFinder`] | Newton's method from user guesses or from another finder's roots |
-//! | `"auto"` | [`AutoFinder`] | spectral for retarded problems, QPmR otherwise or when spectral cannot certify |
+//! | `"auto"` | [`AutoFinder`] | spectral for retarded problems when its estimated cost is small ([`auto`]), QPmR otherwise or when spectral cannot certify |
 //!
 //! The argument principle ([`argument::count_roots`]) and certified rightmost roots
 //! ([`rightmost::rightmost`]) are shared by all of them.
@@ -29,7 +29,6 @@
 //!   ([`QuasiPolynomial::eval_scale`]).
 
 use std::fmt;
-use std::time::Instant;
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;
@@ -39,6 +38,7 @@ use crate::linear_system::{DelayedTerm, LinearDelaySystem};
 use crate::quasi_polynomial::{DelayType, QuasiPolynomial};
 
 pub mod argument;
+pub mod auto;
 pub(crate) mod eval;
 pub mod newton;
 pub mod qpmr;
@@ -46,10 +46,11 @@ pub mod rightmost;
 pub mod spectral;
 
 pub use argument::{count_roots, ArgumentOptions, RootCount};
+pub use auto::{AutoFinder, CostEstimate};
 pub use newton::{newton_on_matrix, NewtonFinder, NewtonOptions};
 pub use qpmr::{Qpmr, QpmrOptions};
 pub use rightmost::{rightmost, rightmost_with_guesses, Rightmost, RightmostOptions};
-pub use spectral::{SpectralFinder, SpectralOptions};
+pub use spectral::{SpectralFinder, SpectralOptions, SpectralPlan};
 
 /// A closed rectangle `[re_min, re_max] x [im_min, im_max]` of the complex plane.
 ///
@@ -530,44 +531,6 @@ pub fn finder_by_name(name: &str) -> Result<Box<dyn RootFinder>, SpectralError> 
         "newton" => Ok(Box::new(NewtonFinder::default())),
         "auto" => Ok(Box::new(AutoFinder)),
         _ => Err(SpectralError::UnknownMethod(name.to_string())),
-    }
-}
-
-/// Spectral collocation with Newton polish for retarded problems with a system; QPmR for the
-/// rest, and as a fallback when the spectral result is not certified.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct AutoFinder;
-
-impl RootFinder for AutoFinder {
-    fn name(&self) -> &str {
-        "auto"
-    }
-
-    fn find(&self, problem: &Problem, region: &Region) -> Result<RootsResult, SpectralError> {
-        region.validate()?;
-        let start = Instant::now();
-        if problem.delay_type() == DelayType::Retarded && problem.system().is_some() {
-            let spectral = SpectralFinder::default().find(problem, region)?;
-            if spectral.certified {
-                let mut r = spectral;
-                r.method = "auto".into();
-                r.notes.insert(0, "auto: used spectral".into());
-                r.stats.wall_time_s = start.elapsed().as_secs_f64();
-                return Ok(r);
-            }
-            let mut r = Qpmr::default().find(problem, region)?;
-            r.method = "auto".into();
-            r.notes
-                .insert(0, "auto: spectral not certified, used qpmr".into());
-            r.stats.absorb(&spectral.stats);
-            r.stats.wall_time_s = start.elapsed().as_secs_f64();
-            return Ok(r);
-        }
-        let mut r = Qpmr::default().find(problem, region)?;
-        r.method = "auto".into();
-        r.notes.insert(0, "auto: used qpmr".into());
-        r.stats.wall_time_s = start.elapsed().as_secs_f64();
-        Ok(r)
     }
 }
 

@@ -1,0 +1,219 @@
+//! The `auto` finder: spectral collocation or QPmR, chosen by a cost estimate.
+//!
+//! Both methods certify by the same argument-principle count; what differs is their cost.
+//!
+//! - **Spectral** ([`super::spectral`]) solves dense eigenproblems of dimension `n (N + 1)`,
+//!   `N` growing with `|s| tau_max` over the region
+//!   ([`crate::collocation::default_nodes`]); a tall region or a long delay is split into
+//!   shifted windows ([`super::spectral::plan`]). Its cost is estimated as
+//!   `windows * size^3 * c_eig`, with `c_eig` [`EIG_REAL_NS`] for one unshifted (real) window
+//!   and [`EIG_COMPLEX_NS`] for shifted (complex) ones.
+//! - **QPmR** ([`super::qpmr`]) evaluates `h` on a grid of step
+//!   [`super::qpmr::default_grid_step`] over the region plus a margin of three steps; its cost
+//!   is estimated as `grid points * c_grid`, [`QPMR_NS_PER_POINT`] (the whole run, Newton polish
+//!   and argument principle included, per point of the first grid).
+//!
+//! `auto` uses spectral for a retarded problem with a system when its plan fits the default
+//! spectral budget ([`super::SpectralOptions::max_work`]) and its estimate is below
+//! [`SPECTRAL_AFFORDABLE_S`] or below QPmR's; QPmR otherwise (and for neutral problems, and
+//! when the spectral result does not certify). The choice and both estimates are the first
+//! entry of [`super::RootsResult::notes`], e.g. on the 8-delay benchmark of Vyhlidal & Zitek
+//! (2009) over `[-4.5, 2.5] x [0, 50]`:
+//!
+//! ```text
+//! auto: qpmr (spectral: one collocation would need N = 668 (5352-dimensional); 8 shifted
+//! windows of N = 78 (632-dimensional complex eigenproblems), est. 5.0 s (over the spectral
+//! budget); QPmR: grid of 2.2e6 points, est. 337 ms)
+//! ```
+//!
+//! (measured: QPmR 0.22-0.36 s there, the windows 3.5-6.2 s and uncertified.) Small problems
+//! keep spectral: the coupled 4-state system over `[-50, 5] x [0, 300]` is one real collocation
+//! of `N = 25` (104-dimensional, est. 1.3 ms; QPmR est. 0.5 ms).
+//!
+//! # The constants
+//! Measured on the project's machine (2 cores shared with other builds; times vary by up to 2x
+//! between runs) by `RUNS=5 cargo run --release -p spectral --example cost_constants` (medians
+//! of 5 runs each, three sessions):
+//! - dense real eigenvalues of collocation matrices of the benchmark of dimension 408, 608, 808:
+//!   0.95-1.4, 0.93-1.45, 0.8-2.0 ns per `size^3` (about 4 ns at 208, where the sequential
+//!   solver's overheads dominate): [`EIG_REAL_NS`] = 1.2;
+//! - complex (shifted windows): 2.4-2.9, 2.5-3.1, 1.6-2.4 ns per `size^3`: [`EIG_COMPLEX_NS`] =
+//!   2.5;
+//! - a whole QPmR run per point of its first grid: 104-144 ns on the benchmark (9 terms of
+//!   degree up to 8, 202 roots to polish), 22-37 ns on `s + e^{-s}` over `[-10, 2] x [0, 300]`:
+//!   [`QPMR_NS_PER_POINT`] = 150, the dearer case, so that small problems lean to spectral.
+//!
+//! The estimate only has to tell milliseconds from seconds.
+
+use std::time::Instant;
+
+use super::qpmr::default_grid_step;
+use super::spectral::{plan, SpectralPlan};
+use super::{Problem, Qpmr, Region, RootFinder, RootsResult, SpectralFinder, SpectralOptions};
+use crate::error::SpectralError;
+
+/// Nanoseconds per `size^3` of a real collocation eigenproblem (module docs).
+pub const EIG_REAL_NS: f64 = 1.2;
+/// Nanoseconds per `size^3` of a complex (shifted-window) collocation eigenproblem.
+pub const EIG_COMPLEX_NS: f64 = 2.5;
+/// Nanoseconds per point of QPmR's first grid, for the whole QPmR run.
+pub const QPMR_NS_PER_POINT: f64 = 150.0;
+/// Spectral is used below this estimated time (seconds) even when QPmR is estimated cheaper.
+pub const SPECTRAL_AFFORDABLE_S: f64 = 0.05;
+
+/// The two cost estimates `auto` chooses from (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CostEstimate {
+    /// The spectral plan without a work limit, or why spectral does not apply or gives up.
+    pub spectral: Result<SpectralPlan, SpectralError>,
+    /// True when that plan is within the default [`super::SpectralOptions::max_work`] (so
+    /// that [`SpectralFinder::default`] runs it).
+    pub spectral_within_budget: bool,
+    /// Estimated spectral time in seconds (`None` when it does not apply).
+    pub spectral_s: Option<f64>,
+    /// Points of QPmR's first grid.
+    pub qpmr_points: f64,
+    /// Estimated QPmR time in seconds.
+    pub qpmr_s: f64,
+}
+
+impl CostEstimate {
+    /// Both estimates for `problem` over `region` with default options.
+    pub fn new(problem: &Problem, region: &Region) -> Self {
+        let defaults = SpectralOptions::default();
+        let unlimited = SpectralOptions {
+            max_work: f64::INFINITY,
+            ..defaults
+        };
+        let system = SpectralFinder::system(problem);
+        let spectral = system
+            .as_ref()
+            .map_err(Clone::clone)
+            .and_then(|system| plan(system, region, &unlimited));
+        let spectral_within_budget = system
+            .as_ref()
+            .is_ok_and(|system| plan(system, region, &defaults).is_ok());
+        let spectral_s = spectral.as_ref().ok().map(|p| {
+            let per = if p.shifted() {
+                EIG_COMPLEX_NS
+            } else {
+                EIG_REAL_NS
+            };
+            p.windows.len() as f64 * (p.size as f64).powi(3) * per * 1e-9
+        });
+        let ds = default_grid_step(problem.quasi_polynomial(), region);
+        let qpmr_points = (region.width() / ds + 7.0) * (region.height() / ds + 7.0);
+        Self {
+            spectral,
+            spectral_within_budget,
+            spectral_s,
+            qpmr_points,
+            qpmr_s: qpmr_points * QPMR_NS_PER_POINT * 1e-9,
+        }
+    }
+
+    /// True when `auto` uses spectral.
+    pub fn prefers_spectral(&self) -> bool {
+        self.spectral_within_budget
+            && self
+                .spectral_s
+                .is_some_and(|t| t <= SPECTRAL_AFFORDABLE_S || t <= self.qpmr_s)
+    }
+
+    /// The estimates in words, for the notes.
+    pub fn describe(&self) -> String {
+        let spectral = match (&self.spectral, self.spectral_s) {
+            (Ok(p), Some(t)) => {
+                let kind = if p.shifted() { "complex" } else { "real" };
+                let windows = if p.windows.len() > 1 || p.shifted() {
+                    format!(
+                        "one collocation would need N = {} ({}-dimensional); {} shifted windows \
+                         of N = {} ({}-dimensional {kind} eigenproblems)",
+                        p.single_nodes,
+                        p.size / (p.nodes + 1) * (p.single_nodes.saturating_add(1)),
+                        p.windows.len(),
+                        p.nodes,
+                        p.size
+                    )
+                } else {
+                    format!(
+                        "collocation N = {}, one {}-dimensional {kind} eigenproblem",
+                        p.nodes, p.size
+                    )
+                };
+                let over = if self.spectral_within_budget {
+                    ""
+                } else {
+                    " (over the spectral budget)"
+                };
+                format!("spectral: {windows}, est. {}{over}", seconds(t))
+            }
+            (Err(e), _) => format!("spectral: {e}"),
+            (Ok(_), None) => "spectral: no estimate".into(),
+        };
+        format!(
+            "{spectral}; QPmR: grid of {:.1e} points, est. {}",
+            self.qpmr_points,
+            seconds(self.qpmr_s)
+        )
+    }
+}
+
+fn seconds(t: f64) -> String {
+    if t >= 1.0 {
+        format!("{t:.1} s")
+    } else if t >= 0.01 {
+        format!("{:.0} ms", t * 1e3)
+    } else if t >= 1e-3 {
+        format!("{:.1} ms", t * 1e3)
+    } else {
+        format!("{:.1} µs", t * 1e6)
+    }
+}
+
+/// Spectral collocation with Newton polish when its estimated cost is small, QPmR otherwise and
+/// as a fallback when the spectral result is not certified (module docs).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AutoFinder;
+
+impl RootFinder for AutoFinder {
+    fn name(&self) -> &str {
+        "auto"
+    }
+
+    fn find(&self, problem: &Problem, region: &Region) -> Result<RootsResult, SpectralError> {
+        region.validate()?;
+        let start = Instant::now();
+        let estimate = CostEstimate::new(problem, region);
+        let why = estimate.describe();
+        if estimate.prefers_spectral() {
+            match SpectralFinder::default().find(problem, region) {
+                Ok(spectral) if spectral.certified => {
+                    let mut r = spectral;
+                    r.method = "auto".into();
+                    r.notes.insert(0, format!("auto: spectral ({why})"));
+                    r.stats.wall_time_s = start.elapsed().as_secs_f64();
+                    return Ok(r);
+                }
+                Ok(spectral) => {
+                    let mut r = Qpmr::default().find(problem, region)?;
+                    r.method = "auto".into();
+                    r.notes.insert(
+                        0,
+                        format!("auto: spectral not certified, used qpmr ({why})"),
+                    );
+                    r.stats.absorb(&spectral.stats);
+                    r.stats.wall_time_s = start.elapsed().as_secs_f64();
+                    return Ok(r);
+                }
+                Err(SpectralError::Budget { .. }) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        let mut r = Qpmr::default().find(problem, region)?;
+        r.method = "auto".into();
+        r.notes.insert(0, format!("auto: qpmr ({why})"));
+        r.stats.wall_time_s = start.elapsed().as_secs_f64();
+        Ok(r)
+    }
+}
