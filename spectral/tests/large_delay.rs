@@ -12,7 +12,8 @@ mod common;
 use std::time::Instant;
 
 use common::{coupled_system, max_rel_distance, s_plus_exp, scalar_roots_lambert};
-use spectral::roots::{AutoFinder, SpectralFinder, SpectralOptions};
+use spectral::roots::spectral::plan;
+use spectral::roots::{AutoFinder, SpectralFinder, SpectralOptions, StopReason};
 use spectral::{Complex64, Problem, QuasiPolynomial, Region, RootFinder, SpectralError};
 
 /// The benchmark, as in `tests/data/vyhlidal_zitek_2009_retarded.toml` of the root package.
@@ -66,26 +67,34 @@ fn auto_certifies_the_benchmark_with_qpmr_and_says_why() {
 #[test]
 fn spectral_gives_up_on_the_benchmark_at_once() {
     let problem = Problem::from_quasi_polynomial(benchmark());
-    let t = Instant::now();
-    let err = SpectralFinder::default()
-        .find(&problem, &benchmark_region())
-        .unwrap_err();
-    let elapsed = t.elapsed().as_secs_f64();
-    match &err {
-        SpectralError::Budget {
+    let system = problem.system().unwrap();
+    match plan(system, &benchmark_region(), &SpectralOptions::default()) {
+        Err(SpectralError::Budget {
             method,
             needed,
             budget,
             reason,
             ..
-        } => {
+        }) => {
             assert_eq!(method, "spectral");
-            assert!(needed > budget, "{err}");
-            assert!(reason.contains("N = 668"), "{err}");
+            assert!(needed > budget);
+            assert!(reason.contains("N = 668"), "{reason}");
         }
-        other => panic!("expected a budget error, got {other}"),
+        other => panic!("expected a budget error, got {other:?}"),
     }
-    assert!(elapsed < 1.0, "giving up took {elapsed} s");
+    let t = Instant::now();
+    let r = SpectralFinder::default()
+        .find(&problem, &benchmark_region())
+        .unwrap();
+    let elapsed = t.elapsed().as_secs_f64();
+    assert!(!r.certified);
+    assert_eq!(r.stop_reason, StopReason::BudgetExhausted);
+    assert_eq!(r.count, Some(BENCHMARK_ROOTS));
+    assert!(r.roots.is_empty());
+    assert_eq!(r.stats.eigenproblem_size, 0);
+    assert!(r.notes[0].contains("spectral gives up"), "{:?}", r.notes);
+    // Only the argument-principle count is computed (milliseconds in release).
+    assert!(elapsed < 5.0, "giving up took {elapsed} s");
     // A fixed N beyond the eigenproblem budget gives up too, without building the matrix.
     let fixed = SpectralFinder {
         options: SpectralOptions {
@@ -93,10 +102,9 @@ fn spectral_gives_up_on_the_benchmark_at_once() {
             ..Default::default()
         },
     };
-    assert!(matches!(
-        fixed.find(&problem, &benchmark_region()),
-        Err(SpectralError::Budget { .. })
-    ));
+    let r = fixed.find(&problem, &benchmark_region()).unwrap();
+    assert_eq!(r.stop_reason, StopReason::BudgetExhausted);
+    assert_eq!(r.stats.eigenproblem_size, 0);
 }
 
 #[test]

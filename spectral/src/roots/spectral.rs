@@ -31,8 +31,10 @@
 //!
 //! If that work exceeds [`SpectralOptions::max_work`] (about a second of eigenvalues), or no
 //! split fits (a region too wide for the delay: windows split only the imaginary direction),
-//! the finder gives up at once with [`SpectralError::Budget`], naming the collocation it would
-//! need; the `auto` finder estimates the same plan and uses QPmR then. The doubling retry never
+//! the finder gives up at once: it returns an uncertified result with no roots, the
+//! argument-principle count of the region, [`StopReason::BudgetExhausted`], and as first note
+//! the [`SpectralError::Budget`] message naming the collocation it would need ([`plan`] returns
+//! that error itself). The `auto` finder estimates the same plan and uses QPmR then. The doubling retry never
 //! exceeds `max_eigenproblem_size` either (it stops with [`StopReason::BudgetExhausted`]).
 //!
 //! Measured (`cargo run --release -p spectral --example cost_constants`, medians of 5):
@@ -40,7 +42,8 @@
 //!   windows of `N = 25`, all 954 roots certified (Lambert W values to `1e-12`) in about 15 ms
 //!   (`spectral/tests/large_delay.rs`).
 //! - The benchmark above: 8 windows of `N = 78` (632-dimensional complex eigenproblems), work
-//!   `2.0e9`, over the default budget, so the default finder gives up in under a millisecond.
+//!   `2.0e9`, over the default budget, so the default finder gives up (with the count, 202)
+//!   in a few milliseconds.
 //!   With `max_work = f64::INFINITY` the windows find 199 of the 202 roots in 3.5-4 s and the
 //!   result is honestly uncertified: the three missing roots lie at `Re s ~ -2.5`, where
 //!   `e^{s theta}` spans `e^{37}` over the delay interval and the window eigenvalues stay
@@ -74,14 +77,13 @@ pub struct SpectralOptions {
     /// `max_nodes` or `max_eigenproblem_size`).
     pub certify_retries: usize,
     /// Largest dimension `n (N + 1)` of one collocation eigenproblem. Beyond it the region is
-    /// split into windows, and when no split fits the finder returns
-    /// [`SpectralError::Budget`]. The default, 800, is a real eigenproblem of about 0.4 s or
+    /// split into windows, and when no split fits the finder gives up (module docs). The default, 800, is a real eigenproblem of about 0.4 s or
     /// a complex one of about 0.8 s on the project's machine (see [`super::auto`]).
     pub max_eigenproblem_size: usize,
     /// Most windows a region may be split into.
     pub max_windows: usize,
     /// Largest total work `windows * (n (N + 1))^3` of one attempt; beyond it the finder
-    /// returns [`SpectralError::Budget`] at once. The default, `5.2e8`, is about 0.5 s of real
+    /// gives up at once (module docs). The default, `5.2e8`, is about 0.5 s of real
     /// or 1 s of complex eigenvalues on the project's machine.
     pub max_work: f64,
     /// Eigenvalues within this fraction of the region's (or window's) size outside it are used
@@ -139,6 +141,15 @@ fn budget_error(what: &str, needed: f64, budget: f64, reason: String) -> Spectra
         needed,
         budget,
         reason,
+    }
+}
+
+/// `N` for a message (`usize::MAX` stands for one too large to compute).
+fn shown(nodes: usize) -> String {
+    if nodes == usize::MAX {
+        "more than 1e12".into()
+    } else {
+        nodes.to_string()
     }
 }
 
@@ -227,10 +238,12 @@ pub fn plan(
             size_of(nodes) as f64,
             budget as f64,
             format!(
-                "resolving the region with tau_max = {tau} needs N = {single_nodes}; even split \
-                 into {} windows along Im s each needs N = {nodes} (the width {} alone needs \
-                 it); use qpmr or a narrower region",
+                "resolving the region with tau_max = {tau} needs N = {}; even split into {} \
+                 windows along Im s each needs N = {} (the width {} alone needs it); use qpmr \
+                 or a narrower region",
+                shown(single_nodes),
                 options.max_windows.max(1),
+                shown(nodes),
                 region.width()
             ),
         ));
@@ -363,7 +376,43 @@ impl RootFinder for SpectralFinder {
         let system = Self::system(problem)?;
         let start = Instant::now();
         let q = problem.quasi_polynomial();
-        let plan = plan(system, region, &self.options)?;
+        let plan = match plan(system, region, &self.options) {
+            Ok(plan) => plan,
+            Err(e @ SpectralError::Budget { .. }) => {
+                // Give up honestly: no roots, but the count, so the result says what is missing.
+                let a = assemble(q, region, Vec::new(), &self.options.argument);
+                let mut notes = vec![e.to_string()];
+                notes.extend(a.notes);
+                if !a.certified {
+                    notes.push(format!(
+                        "not certified: argument principle counts {:?}, no roots computed",
+                        a.count
+                    ));
+                }
+                let stop_reason = if a.certified {
+                    StopReason::Certified
+                } else {
+                    StopReason::BudgetExhausted
+                };
+                return Ok(RootsResult {
+                    method: "spectral".into(),
+                    region: *region,
+                    counted_region: a.counted_region,
+                    stop_reason,
+                    roots: a.roots,
+                    count: a.count,
+                    certified: a.certified,
+                    stats: Stats {
+                        evaluations: a.evaluations,
+                        wall_time_s: start.elapsed().as_secs_f64(),
+                        ..Stats::default()
+                    },
+                    notes,
+                    chain_bound: None,
+                });
+            }
+            Err(e) => return Err(e),
+        };
         let budget = self.options.max_eigenproblem_size.min(MAX_GENERATOR_ROWS);
         let n = system.dim();
         let mut nodes = plan.nodes;
