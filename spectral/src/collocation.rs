@@ -72,7 +72,9 @@
 //! # Cost
 //! Building `A_N` is `O(n^2 N (K + 1) + n N^2)` with a single allocation (the matrix). The
 //! eigenvalues are computed by faer's dense real Hessenberg-QR, `O((n N)^3)`; the matrix size
-//! is capped at [`MAX_GENERATOR_ROWS`] rows.
+//! is capped at [`MAX_GENERATOR_ROWS`] rows. The shifted collocation
+//! ([`shifted_generator_eigenvalues`], used for windows of tall regions) is complex and costs
+//! about twice as much per `(n N)^3` (measured in `crate::roots::auto`).
 
 use faer::Mat;
 use nalgebra::DMatrix;
@@ -268,7 +270,7 @@ fn fill_generator<T: Copy + std::ops::Mul<f64, Output = T>>(
 /// `det M(s)`: `det(z I - A0 + shift I - sum_k A_k e^{-(z + shift) tau_k}) = det M(z + shift)`.
 ///
 /// Collocation resolves the roots of small modulus first (module docs), so this matrix resolves
-/// the roots `s` near `shift` with the `N` that [`nodes_for_radius`]-style rules give for
+/// the roots `s` near `shift` with the `N` that [`nodes_for`] gives for
 /// `|s - shift| tau_max` instead of `|s| tau_max`. It is complex for a non-real shift, of the
 /// same size `n (N + 1)` as [`generator_matrix`].
 ///
