@@ -29,25 +29,29 @@
 //! `k` minimises the estimated work `k (n (N_k + 1))^3` over `k <= SpectralOptions::max_windows`
 //! among the splits whose eigenproblems fit `max_eigenproblem_size` ([`plan`]).
 //!
-//! If that work exceeds [`SpectralOptions::max_work`] (about a second of eigenvalues), or no
+//! If that work exceeds [`SpectralOptions::max_work`] (well under a second), or no
 //! split fits (a region too wide for the delay: windows split only the imaginary direction),
 //! the finder gives up at once: it returns an uncertified result with no roots, the
 //! argument-principle count of the region, [`StopReason::BudgetExhausted`], and as first note
 //! the [`SpectralError::Budget`] message naming the collocation it would need ([`plan`] returns
-//! that error itself). The `auto` finder estimates the same plan and uses QPmR then. The doubling retry never
-//! exceeds `max_eigenproblem_size` either (it stops with [`StopReason::BudgetExhausted`]).
+//! that error itself). The `auto` finder estimates the same plan and uses QPmR then. The
+//! doubling retry never exceeds `max_eigenproblem_size` either (it stops with
+//! [`StopReason::BudgetExhausted`]).
 //!
 //! Measured (`cargo run --release -p spectral --example cost_constants`, medians of 5):
 //! - `s + e^{-s}` over `[-10, 2] x [0, 3000]` (one collocation would need `N = 1553`): 61
-//!   windows of `N = 25`, all 954 roots certified (Lambert W values to `1e-12`) in about 15 ms
+//!   windows of `N = 25`, all 478 roots certified (Lambert W values to `1e-12`) in about 15 ms
 //!   (`spectral/tests/large_delay.rs`).
 //! - The benchmark above: 8 windows of `N = 78` (632-dimensional complex eigenproblems), work
 //!   `2.0e9`, over the default budget, so the default finder gives up (with the count, 202)
 //!   in a few milliseconds.
-//!   With `max_work = f64::INFINITY` the windows find 199 of the 202 roots in 3.5-4 s and the
+//!   With `max_work = f64::INFINITY` the windows find 199 of the 202 roots in 3.5-6.2 s and the
 //!   result is honestly uncertified: the three missing roots lie at `Re s ~ -2.5`, where
 //!   `e^{s theta}` spans `e^{37}` over the delay interval and the window eigenvalues stay
 //!   about 0.2 off whatever `N`. QPmR certifies all 202 in 0.2-0.3 s.
+//!
+//! A retarded quasi-polynomial given without a system gets its companion-form system
+//! ([`super::companion_system`]); a neutral problem is [`SpectralError::NotApplicable`].
 
 use std::time::Instant;
 
@@ -77,14 +81,15 @@ pub struct SpectralOptions {
     /// `max_nodes` or `max_eigenproblem_size`).
     pub certify_retries: usize,
     /// Largest dimension `n (N + 1)` of one collocation eigenproblem. Beyond it the region is
-    /// split into windows, and when no split fits the finder gives up (module docs). The default, 800, is a real eigenproblem of about 0.4 s or
-    /// a complex one of about 0.8 s on the project's machine (see [`super::auto`]).
+    /// split into windows, and when no split fits the finder gives up (module docs). The
+    /// default, 640, is a real eigenproblem of 0.2-0.4 s or a complex one of 0.55-0.7 s on the
+    /// project's machine (see [`super::auto`]).
     pub max_eigenproblem_size: usize,
     /// Most windows a region may be split into.
     pub max_windows: usize,
     /// Largest total work `windows * (n (N + 1))^3` of one attempt; beyond it the finder
-    /// gives up at once (module docs). The default, `5.2e8`, is about 0.5 s of real
-    /// or 1 s of complex eigenvalues on the project's machine.
+    /// gives up at once (module docs). The default, `2.7e8` (one 646-dimensional problem), is
+    /// about 0.3 s of real or 0.7 s of complex eigenvalues on the project's machine.
     pub max_work: f64,
     /// Eigenvalues within this fraction of the region's (or window's) size outside it are used
     /// as starts.
@@ -101,9 +106,9 @@ impl Default for SpectralOptions {
             nodes: None,
             max_nodes: 400,
             certify_retries: 2,
-            max_eigenproblem_size: 800,
+            max_eigenproblem_size: 640,
             max_windows: 64,
-            max_work: 5.2e8,
+            max_work: 2.7e8,
             margin: 0.25,
             newton: NewtonOptions::default(),
             argument: ArgumentOptions::default(),
