@@ -482,7 +482,12 @@ pub fn rightmost_with_guesses(
                 (Some(r), None) => abscissa_interval(&inside, r),
                 (Some(r), Some((c_d, _))) if r.value.re > c_d => abscissa_interval(&inside, r),
                 (_, Some((c_d, _))) => (c_d, (c_counted - c_d).max(0.0)),
-                (None, None) => unreachable!("a retarded problem has candidates here"),
+                (None, None) => {
+                    return Err(SpectralError::NotApplicable {
+                        method: "rightmost".into(),
+                        reason: "no root could be located".into(),
+                    })
+                }
             };
             let rightmost = match chain {
                 Some((c_d, _)) => top_root.filter(|r| r.value.re > c_d),
