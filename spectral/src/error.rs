@@ -80,6 +80,38 @@ pub enum SpectralError {
         /// Bytes allowed.
         budget: u64,
     },
+    /// The exact expansion of `det M(s)` would exceed its work or memory budget
+    /// ([`crate::linear_system::EXPANSION_WORK_BUDGET`],
+    /// [`crate::linear_system::EXPANSION_TERM_BUDGET`]) or the largest dimension.
+    #[error(
+        "the exact expansion of det M(s) of a {dim} x {dim} system with {delays} delays is too large \
+         to compute: about {products:.1e} products and {terms:.1e} monomials at once \
+         (budgets {wb:.1e} and {tb:.1e}, dimension at most {md})",
+        wb = crate::linear_system::EXPANSION_WORK_BUDGET,
+        tb = crate::linear_system::EXPANSION_TERM_BUDGET,
+        md = crate::linear_system::MAX_EXPANSION_DIM
+    )]
+    ExpansionTooLarge {
+        /// The state dimension.
+        dim: usize,
+        /// The number of delayed terms.
+        delays: usize,
+        /// Estimated products of monomials.
+        products: f64,
+        /// Estimated monomials held at once.
+        terms: f64,
+    },
+    /// A coefficient of the expansion of `det M(s)` overflows (the matrix entries are too
+    /// large for its products).
+    #[error("det M(s) overflows: the coefficient of s^{power} e^(-s {delay}) is {value} (matrix entries too large)")]
+    ExpansionOverflow {
+        /// The power of `s`.
+        power: usize,
+        /// The total delay of the term.
+        delay: f64,
+        /// The non-finite value.
+        value: f64,
+    },
     /// An unknown method name.
     #[error("unknown method `{0}`")]
     UnknownMethod(String),

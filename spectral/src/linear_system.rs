@@ -15,7 +15,7 @@
 //! Alongside each coefficient the sum of the magnitudes of its contributions is carried, and a
 //! coefficient below `(n + 2) * 4 eps` of that sum is cancellation noise and set to zero.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;
@@ -24,8 +24,17 @@ use crate::error::{check_finite, SpectralError};
 use crate::quasi_polynomial::{exp_neg, QuasiPolynomial, DELAY_MERGE_TOLERANCE};
 
 /// The largest state dimension for [`LinearDelaySystem::characteristic_quasi_polynomial`]: the
-/// exact expansion takes `O(2^n n)` products of multivariate polynomials (seconds at `n = 16`).
+/// exact expansion takes `O(2^n n)` products of multivariate polynomials.
 pub const MAX_EXPANSION_DIM: usize = 16;
+
+/// Work budget of the exact expansion: at most this many products of a monomial by an entry
+/// term, as estimated by [`LinearDelaySystem::expansion_cost`] (under a second in a release
+/// build; a 16 x 16 dense system with three delays needs far more and is refused at once).
+pub const EXPANSION_WORK_BUDGET: f64 = 5.0e6;
+
+/// Memory budget of the exact expansion: at most this many monomials held at once (about
+/// 100 bytes each), as estimated by [`LinearDelaySystem::expansion_cost`].
+pub const EXPANSION_TERM_BUDGET: f64 = 5.0e5;
 
 /// One delayed term `A_k x(t - tau_k)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -168,48 +177,107 @@ impl LinearDelaySystem {
     /// The exact expansion of `det M(s)` as a quasi-polynomial (see the module docs).
     ///
     /// # Panics
-    /// When the dimension exceeds [`MAX_EXPANSION_DIM`] (callers taking user input check it
-    /// first, as the problem-file parser does).
+    /// When [`LinearDelaySystem::try_characteristic_quasi_polynomial`] fails: a dimension above
+    /// [`MAX_EXPANSION_DIM`], an expansion over its budget, or an overflowing coefficient.
+    /// Callers taking user input call the `try_` form first.
     pub fn characteristic_quasi_polynomial(&self) -> QuasiPolynomial {
+        match self.try_characteristic_quasi_polynomial() {
+            Ok(q) => q,
+            Err(e) => panic!("det M(s) expansion: {e}"),
+        }
+    }
+
+    /// The estimated cost of [`LinearDelaySystem::try_characteristic_quasi_polynomial`]:
+    /// `(products, peak_terms)`, the number of products of a monomial by an entry term and the
+    /// largest number of monomials held at once. Both are upper bounds computed from the
+    /// sparsity pattern in `O(2^n n)` operations, without expanding: the number of monomials of
+    /// a partial product over `r` rows is bounded by the sum over its predecessors and by the
+    /// number of monomials of degree at most `r` in the variables present (`s` and each `z_k`
+    /// whose matrix is not zero).
+    pub fn expansion_cost(&self) -> (f64, f64) {
         let n = self.dim();
-        assert!(
-            n <= MAX_EXPANSION_DIM,
-            "det M(s) expansion of a {n} x {n} system: at most {MAX_EXPANSION_DIM}"
-        );
-        let k = self.delayed.len();
-        // Entry (i, j) of M as a list of (monomial, coefficient); a monomial is the exponent of s
-        // followed by the exponents of z_1..z_K.
-        let entry = |i: usize, j: usize| -> EntryTerms {
-            let mut terms = Vec::with_capacity(k + 2);
-            if i == j {
-                let mut mono = vec![0u8; k + 1];
-                mono[0] = 1;
-                terms.push((mono, 1.0));
-            }
-            if self.a0[(i, j)] != 0.0 {
-                terms.push((vec![0u8; k + 1], -self.a0[(i, j)]));
-            }
-            for (kk, term) in self.delayed.iter().enumerate() {
-                let a = term.matrix[(i, j)];
-                if a != 0.0 {
-                    let mut mono = vec![0u8; k + 1];
-                    mono[kk + 1] = 1;
-                    terms.push((mono, -a));
+        if n > MAX_EXPANSION_DIM {
+            return (f64::INFINITY, f64::INFINITY);
+        }
+        let vars = 1 + self
+            .delayed
+            .iter()
+            .filter(|t| t.matrix.iter().any(|&a| a != 0.0))
+            .count();
+        let counts: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| self.entry_terms(i, j).len() as f64)
+                    .collect()
+            })
+            .collect();
+        let mut size = vec![0.0_f64; 1 << n];
+        size[0] = 1.0;
+        let mut products = 0.0;
+        let mut peak = 1.0_f64;
+        let mut current: Vec<u32> = vec![0];
+        for (r, row) in counts.iter().enumerate() {
+            // Monomials of total degree <= r + 1 in `vars` variables: C(r + 1 + vars, vars).
+            let cap = binomial(r + 1 + vars, vars);
+            let mut next: Vec<u32> = Vec::new();
+            let mut next_size = vec![0.0_f64; 1 << n];
+            for &mask in &current {
+                let here = size[mask as usize];
+                for (col, &t) in row.iter().enumerate() {
+                    if mask & (1 << col) != 0 || t == 0.0 {
+                        continue;
+                    }
+                    let target = (mask | (1 << col)) as usize;
+                    if next_size[target] == 0.0 {
+                        next.push(target as u32);
+                    }
+                    products += here * t;
+                    next_size[target] = (next_size[target] + here * t).min(cap);
                 }
             }
-            terms
-        };
+            let layer_terms: f64 = next.iter().map(|&m| next_size[m as usize]).sum();
+            peak = peak.max(layer_terms);
+            size = next_size;
+            current = next;
+        }
+        (products, peak)
+    }
+
+    /// The exact expansion of `det M(s)` as a quasi-polynomial (see the module docs), within
+    /// the budgets [`EXPANSION_WORK_BUDGET`] (products) and [`EXPANSION_TERM_BUDGET`]
+    /// (monomials held at once), checked by [`LinearDelaySystem::expansion_cost`] before
+    /// starting. The result is deterministic: every sum is accumulated in the order of sorted
+    /// keys, so the same system gives the same bits on every run.
+    ///
+    /// # Errors
+    /// [`SpectralError::ExpansionTooLarge`] for a dimension above [`MAX_EXPANSION_DIM`] or a
+    /// cost over a budget; [`SpectralError::ExpansionOverflow`] when a coefficient (or the sum
+    /// of the magnitudes of its contributions) is not finite.
+    pub fn try_characteristic_quasi_polynomial(&self) -> Result<QuasiPolynomial, SpectralError> {
+        let n = self.dim();
+        let k = self.delayed.len();
+        let (products, peak) = self.expansion_cost();
+        if n > MAX_EXPANSION_DIM || products > EXPANSION_WORK_BUDGET || peak > EXPANSION_TERM_BUDGET
+        {
+            return Err(SpectralError::ExpansionTooLarge {
+                dim: n,
+                delays: k,
+                products,
+                terms: peak,
+            });
+        }
         let entries: Vec<Vec<EntryTerms>> = (0..n)
-            .map(|i| (0..n).map(|j| entry(i, j)).collect())
+            .map(|i| (0..n).map(|j| self.entry_terms(i, j)).collect())
             .collect();
 
         // layer[mask] = signed sum over partial permutations using the columns in `mask` for
         // the first popcount(mask) rows; each coefficient carries (value, sum of magnitudes).
-        type Poly = HashMap<Vec<u8>, (f64, f64)>;
-        let mut layer: HashMap<u32, Poly> = HashMap::new();
-        layer.insert(0, HashMap::from([(vec![0u8; k + 1], (1.0, 1.0))]));
+        // Ordered maps: the order of the floating-point sums is fixed.
+        type Poly = BTreeMap<Vec<u8>, (f64, f64)>;
+        let mut layer: BTreeMap<u32, Poly> = BTreeMap::new();
+        layer.insert(0, BTreeMap::from([(vec![0u8; k + 1], (1.0, 1.0))]));
         for row in entries.iter() {
-            let mut next: HashMap<u32, Poly> = HashMap::new();
+            let mut next: BTreeMap<u32, Poly> = BTreeMap::new();
             for (&mask, poly) in &layer {
                 for (col, terms) in row.iter().enumerate() {
                     if mask & (1 << col) != 0 || terms.is_empty() {
@@ -243,7 +311,8 @@ impl LinearDelaySystem {
                     .zip(&self.delayed)
                     .map(|(&m, t)| f64::from(m) * t.tau)
                     .sum();
-                (delay, usize::from(mono[0]), value, magnitude)
+                // `+ 0.0` turns the -0 of an empty sum into 0.
+                (delay + 0.0, usize::from(mono[0]), value, magnitude)
             })
             .collect();
         terms.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -253,26 +322,64 @@ impl LinearDelaySystem {
             let same = delays.last().is_some_and(|&d: &f64| {
                 (d - delay).abs() <= DELAY_MERGE_TOLERANCE * d.abs().max(delay.abs()).max(1.0)
             });
-            if !same {
+            if !same || rows.is_empty() {
                 delays.push(delay);
                 rows.push(vec![(0.0, 0.0); n + 1]);
             }
-            let slot = &mut rows.last_mut().expect("pushed above")[power];
-            slot.0 += value;
-            slot.1 += magnitude;
+            if let Some(slot) = rows.last_mut().and_then(|r| r.get_mut(power)) {
+                slot.0 += value;
+                slot.1 += magnitude;
+            }
         }
         let noise = 4.0 * f64::EPSILON * (n as f64 + 2.0);
-        let coefficients: Vec<Vec<f64>> = rows
-            .into_iter()
-            .map(|row| {
-                row.into_iter()
-                    .map(|(v, m)| if v.abs() <= noise * m { 0.0 } else { v })
-                    .collect()
-            })
-            .collect();
+        let mut coefficients: Vec<Vec<f64>> = Vec::with_capacity(rows.len());
+        for (row, &delay) in rows.into_iter().zip(&delays) {
+            let mut out = Vec::with_capacity(row.len());
+            for (power, (v, m)) in row.into_iter().enumerate() {
+                // A non-finite value or magnitude is an overflow, never noise.
+                if !v.is_finite() || !m.is_finite() {
+                    return Err(SpectralError::ExpansionOverflow {
+                        power,
+                        delay,
+                        value: v,
+                    });
+                }
+                out.push(if v.abs() <= noise * m { 0.0 } else { v });
+            }
+            coefficients.push(out);
+        }
         QuasiPolynomial::new(delays, coefficients)
-            .expect("det M(s) has leading term s^n, so it is never zero")
     }
+
+    /// Entry `(i, j)` of `M` as a list of `(monomial, coefficient)`; a monomial is the exponent
+    /// of `s` followed by the exponents of `z_1..z_K`.
+    fn entry_terms(&self, i: usize, j: usize) -> EntryTerms {
+        let k = self.delayed.len();
+        let mut terms = Vec::with_capacity(k + 2);
+        if i == j {
+            let mut mono = vec![0u8; k + 1];
+            mono[0] = 1;
+            terms.push((mono, 1.0));
+        }
+        if self.a0[(i, j)] != 0.0 {
+            terms.push((vec![0u8; k + 1], -self.a0[(i, j)]));
+        }
+        for (kk, term) in self.delayed.iter().enumerate() {
+            let a = term.matrix[(i, j)];
+            if a != 0.0 {
+                let mut mono = vec![0u8; k + 1];
+                mono[kk + 1] = 1;
+                terms.push((mono, -a));
+            }
+        }
+        terms
+    }
+}
+
+/// `C(n, k)` as a float (exact below 2^53, and only an upper bound is needed).
+fn binomial(n: usize, k: usize) -> f64 {
+    let k = k.min(n.saturating_sub(k));
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
 
 /// The terms `(monomial, coefficient)` of one entry of `M`; a monomial is the exponent of `s`
