@@ -26,6 +26,7 @@ use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use spectral::{DelayedTerm, LinearDelaySystem};
 
+use crate::error::ModelError;
 use crate::params::Parameters;
 use crate::tuning::Tuning;
 
@@ -97,10 +98,117 @@ impl CoupledSystem {
         vec![0.0, 0.0, 0.0, 1.0 / self.params.j_1]
     }
 
+    /// Checks that every entry of `A0`, `A1` and `B` is finite: finite parameters can still
+    /// overflow (`b_1 = 1e308` makes `-(b_a + b_1)/J_1` infinite).
+    ///
+    /// # Errors
+    /// [`ModelError::Overflow`] naming the entry and the most extreme parameter it depends on.
+    pub fn check_finite(&self) -> Result<(), ModelError> {
+        let p = &self.params;
+        let t = &self.tuning;
+        let (a0, a1) = (self.a0(), self.a1());
+        let b = 1.0 / p.j_1;
+        let entries: [(&str, f64, &[(&str, f64)]); 11] = [
+            (
+                "A0[1][0] = -(k_a - g_p)/j_a",
+                a0[(1, 0)],
+                &[("k_a", p.k_a), ("g_p", t.g_p), ("j_a", p.j_a)],
+            ),
+            (
+                "A0[1][1] = -b_a/j_a",
+                a0[(1, 1)],
+                &[("b_a", p.b_a), ("j_a", p.j_a)],
+            ),
+            (
+                "A0[1][2] = k_a/j_a",
+                a0[(1, 2)],
+                &[("k_a", p.k_a), ("j_a", p.j_a)],
+            ),
+            (
+                "A0[1][3] = b_a/j_a",
+                a0[(1, 3)],
+                &[("b_a", p.b_a), ("j_a", p.j_a)],
+            ),
+            (
+                "A0[3][0] = (k_a - g_p)/j_1",
+                a0[(3, 0)],
+                &[("k_a", p.k_a), ("g_p", t.g_p), ("j_1", p.j_1)],
+            ),
+            (
+                "A0[3][1] = b_a/j_1",
+                a0[(3, 1)],
+                &[("b_a", p.b_a), ("j_1", p.j_1)],
+            ),
+            (
+                "A0[3][2] = -(k_a + k_1)/j_1",
+                a0[(3, 2)],
+                &[("k_a", p.k_a), ("k_1", p.k_1), ("j_1", p.j_1)],
+            ),
+            (
+                "A0[3][3] = -(b_a + b_1)/j_1",
+                a0[(3, 3)],
+                &[("b_a", p.b_a), ("b_1", p.b_1), ("j_1", p.j_1)],
+            ),
+            (
+                "A1[1][1] = g_v/j_a",
+                a1[(1, 1)],
+                &[("g_v", t.g_v), ("j_a", p.j_a)],
+            ),
+            (
+                "A1[3][1] = -g_v/j_1",
+                a1[(3, 1)],
+                &[("g_v", t.g_v), ("j_1", p.j_1)],
+            ),
+            ("B[3] = 1/j_1", b, &[("j_1", p.j_1)]),
+        ];
+        for (quantity, value, inputs) in entries {
+            if value.is_finite() {
+                continue;
+            }
+            // Blame the input farthest from 1 in orders of magnitude.
+            let score = |v: f64| if v == 0.0 { 0.0 } else { v.abs().log10().abs() };
+            let (field, v) = inputs
+                .iter()
+                .copied()
+                .max_by(|a, b| score(a.1).total_cmp(&score(b.1)))
+                .unwrap_or(("j_1", p.j_1));
+            return Err(ModelError::Overflow {
+                field: field.to_string(),
+                value: v,
+                quantity: quantity.to_string(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The linear delay system of [`CoupledSystem::linear_system`], checked.
+    ///
+    /// # Errors
+    /// [`ModelError::Overflow`] when an entry overflows (see [`CoupledSystem::check_finite`]).
+    pub fn try_linear_system(&self) -> Result<LinearDelaySystem, ModelError> {
+        self.check_finite()?;
+        self.assemble().map_err(|e| ModelError::Overflow {
+            field: "g_v".into(),
+            value: self.tuning.g_v,
+            quantity: format!("A0 + A1 (the delay is zero): {e}"),
+        })
+    }
+
     /// The linear delay system `x' = A0 x + A1 x(t - tau)`. A zero delay (the extended DR on
     /// branch 1 with `alpha = 1`) or a zero gain (the passive absorber) is folded into `A0`, so
     /// the result then has no delayed term.
+    ///
+    /// # Panics
+    /// When an entry overflows; [`CoupledSystem::try_linear_system`] reports it instead (problem
+    /// files and the command line check it when they read the parameters).
     pub fn linear_system(&self) -> LinearDelaySystem {
+        match self.assemble() {
+            Ok(sys) => sys,
+            Err(e) => panic!("coupled system with unchecked parameters: {e}"),
+        }
+    }
+
+    fn assemble(&self) -> Result<LinearDelaySystem, spectral::SpectralError> {
         let mut a0 = self.a0();
         let a1 = self.a1();
         let delayed = if self.tuning.g_v == 0.0 {
@@ -115,7 +223,6 @@ impl CoupledSystem {
             }]
         };
         LinearDelaySystem::new(a0, delayed)
-            .expect("validated parameters and tuning give finite square matrices")
     }
 
     /// The complex frequency response `X(j w) = M(j w)^{-1} B` of the state to `f = e^{j w t}`;

@@ -26,6 +26,18 @@ pub enum ModelError {
         /// Whether zero is excluded too.
         strictly: bool,
     },
+    /// A quantity computed from finite parameters overflows (for example an entry of the
+    /// coupled system's matrices with `b_1 = 1e308`); `field` is the most extreme parameter it
+    /// depends on.
+    #[error("{field} = {value:e} is too large or too small: {quantity} is not finite")]
+    Overflow {
+        /// The parameter blamed (the most extreme one the quantity depends on).
+        field: String,
+        /// Its value.
+        value: f64,
+        /// The quantity that overflows, with its formula.
+        quantity: String,
+    },
     /// Delay branches are numbered from 1.
     #[error("delay branch must be at least 1 (found {0})")]
     BranchZero(u32),

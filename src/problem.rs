@@ -212,13 +212,25 @@ impl Problem {
         }
     }
 
-    /// The characteristic quasi-polynomial (for a system, the exact expansion of `det M(s)`).
-    pub fn quasi_polynomial(&self) -> QuasiPolynomial {
-        match &self.kind {
-            ProblemKind::QuasiPolynomial(q) => q.clone(),
-            ProblemKind::LinearSystem(sys) => sys.characteristic_quasi_polynomial(),
-            ProblemKind::Resonator(cs) => cs.linear_system().characteristic_quasi_polynomial(),
-        }
+    /// The characteristic quasi-polynomial (for a system, the exact expansion of `det M(s)`,
+    /// within the budgets of [`LinearDelaySystem::try_characteristic_quasi_polynomial`]).
+    ///
+    /// # Errors
+    /// [`ProblemError::Invalid`] naming the section (`linear_system`, `resonator.params`) when
+    /// the expansion is over its budget or a coefficient overflows.
+    pub fn quasi_polynomial(&self) -> Result<QuasiPolynomial, ProblemError> {
+        let (system, field) = match &self.kind {
+            ProblemKind::QuasiPolynomial(q) => return Ok(q.clone()),
+            ProblemKind::LinearSystem(sys) => (sys.clone(), "linear_system"),
+            ProblemKind::Resonator(cs) => (cs.linear_system(), "resonator.params"),
+        };
+        system
+            .try_characteristic_quasi_polynomial()
+            .map_err(|e| ProblemError::Invalid {
+                file: self.path.clone(),
+                field: field.into(),
+                message: e.to_string(),
+            })
     }
 
     /// The state dimension (the degree for a quasi-polynomial).
@@ -360,7 +372,9 @@ fn parse_linear_system(
 
 fn model_error(field_prefix: &str, e: ModelError, invalid: &Invalid<'_>) -> ProblemError {
     let field = match &e {
-        ModelError::NonFinite { field, .. } | ModelError::NotPositive { field, .. } => {
+        ModelError::NonFinite { field, .. }
+        | ModelError::NotPositive { field, .. }
+        | ModelError::Overflow { field, .. } => {
             match field.as_str() {
                 "omega" => format!("{field_prefix}.freq_hz"),
                 "alpha" => format!("{field_prefix}.alpha"),
@@ -417,7 +431,12 @@ fn parse_resonator(
     };
     let tuning = tuning::tune(&raw.params, raw.variant, omega, raw.alpha, raw.branch)
         .map_err(|e| model_error("resonator", e, invalid))?;
-    Ok(CoupledSystem::new(raw.params, tuning))
+    let system = CoupledSystem::new(raw.params, tuning);
+    // Finite parameters can still give overflowing matrix entries (b_1 = 1e308).
+    system
+        .try_linear_system()
+        .map_err(|e| model_error("resonator", e, invalid))?;
+    Ok(system)
 }
 
 fn parse_simulation(

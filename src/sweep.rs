@@ -242,7 +242,10 @@ pub fn abscissa_at(
         Err(ModelError::NegativeDelayBranch { tau, .. }) => return Ok(Err(tau)),
         Err(e) => return Err(e.into()),
     };
-    let problem = Problem::from_system(CoupledSystem::new(*params, t).linear_system());
+    let system = CoupledSystem::new(*params, t).try_linear_system()?;
+    // The checked expansion first: an overflow is an error, not a panic in `from_system`.
+    system.try_characteristic_quasi_polynomial()?;
+    let problem = Problem::from_system(system);
     Ok(Ok(abscissa_with_guesses(&problem, method, guesses)?))
 }
 

@@ -9,7 +9,7 @@ use spectral::roots::{finder_by_name, NewtonFinder, Problem as RootProblem, Regi
 use spectral::SpectralError;
 
 use super::{fmt_num, CliError};
-use crate::problem::{Problem, ProblemKind};
+use crate::problem::Problem;
 use crate::stability::{abscissa, AbscissaMethod};
 
 /// Arguments of `dde roots`.
@@ -44,12 +44,15 @@ pub struct AbscissaArgs {
     json: bool,
 }
 
-/// The root finders' problem for a problem file.
-pub(crate) fn root_problem(problem: &Problem) -> RootProblem {
-    match &problem.kind {
-        ProblemKind::QuasiPolynomial(q) => RootProblem::from_quasi_polynomial(q.clone()),
-        _ => RootProblem::from_system(problem.linear_system().expect("systems have one")),
-    }
+/// The root finders' problem for a problem file. The checked expansion of `det M(s)` runs
+/// first, so that one over its budget or overflowing is an error naming the section instead of
+/// a panic in `RootProblem::from_system`.
+pub(crate) fn root_problem(problem: &Problem) -> Result<RootProblem, CliError> {
+    let qp = problem.quasi_polynomial()?;
+    Ok(match problem.linear_system() {
+        Some(system) => RootProblem::from_system(system),
+        None => RootProblem::from_quasi_polynomial(qp),
+    })
 }
 
 /// Invalid requests and inapplicable methods are bad input; anything else is a failure.
@@ -63,6 +66,8 @@ pub(crate) fn spectral_error(e: SpectralError) -> CliError {
         | SpectralError::InvalidRegion { .. }
         | SpectralError::NotApplicable { .. }
         | SpectralError::MemoryBudget { .. }
+        | SpectralError::ExpansionTooLarge { .. }
+        | SpectralError::ExpansionOverflow { .. }
         | SpectralError::UnknownMethod(_)
         | SpectralError::InvalidOption { .. } => CliError::input(e),
         _ => CliError::failure(e),
@@ -119,7 +124,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
             .collect::<Result<Vec<_>, _>>()?;
         Box::new(NewtonFinder::from_guesses(guesses))
     };
-    let rp = root_problem(&problem);
+    let rp = root_problem(&problem)?;
     let result = finder.find(&rp, &region).map_err(spectral_error)?;
     if args.json {
         let roots: Vec<Value> = result
@@ -200,7 +205,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
 pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
     let method: AbscissaMethod = args.method.parse().map_err(CliError::input)?;
-    let rp = root_problem(&problem);
+    let rp = root_problem(&problem)?;
     let a = abscissa(&rp, method).map_err(spectral_error)?;
     if args.json {
         let v = json!({

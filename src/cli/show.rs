@@ -20,7 +20,7 @@ pub struct ShowArgs {
 
 pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
-    let qp = problem.quasi_polynomial();
+    let qp = problem.quasi_polynomial()?;
     let delays: Vec<f64> = match &problem.kind {
         ProblemKind::QuasiPolynomial(q) => {
             q.delays().iter().copied().filter(|&t| t > 0.0).collect()
