@@ -31,7 +31,10 @@
 #![allow(clippy::excessive_precision)]
 
 use crate::method_of_steps::{alternating_horner, integrate_pair, Pair};
-use crate::{DdeIntegrator, DdeSystem, History, IntegratorError, IntegratorOptions, Trajectory};
+use crate::{
+    Counts, DdeIntegrator, DdeSystem, History, IntegratorError, IntegratorOptions, SampleSink,
+    Trajectory,
+};
 
 /// The method of steps with DOP853; see the [module documentation](self).
 #[derive(Debug, Clone, Copy, Default)]
@@ -374,6 +377,21 @@ impl DdeIntegrator for MethodOfStepsDop853 {
         t_end: f64,
         options: &IntegratorOptions,
     ) -> Result<Trajectory, IntegratorError> {
-        integrate_pair::<Dop853>(self.name(), system, history, t0, t_end, options)
+        let mut traj = Trajectory::empty(system.dim(), self.name());
+        let counts = self.integrate_into(system, history, t0, t_end, options, &mut traj)?;
+        traj.set_counts(counts);
+        Ok(traj)
+    }
+
+    fn integrate_into(
+        &self,
+        system: &dyn DdeSystem,
+        history: &History,
+        t0: f64,
+        t_end: f64,
+        options: &IntegratorOptions,
+        sink: &mut dyn SampleSink,
+    ) -> Result<Counts, IntegratorError> {
+        integrate_pair::<Dop853>(system, history, t0, t_end, options, sink)
     }
 }

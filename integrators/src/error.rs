@@ -123,6 +123,39 @@ pub enum IntegratorError {
         /// What is wrong.
         reason: String,
     },
+    /// The history needed to look delayed values up would exceed
+    /// [`crate::MAX_HISTORY_BYTES`]: a delay very long compared with the step (RK4 sizes its
+    /// ring buffer as `ceil(tau_max / dt) + 3` samples; the method of steps keeps every step
+    /// of the last `tau_max`). Checked before allocating.
+    #[error("the history for the delay tau_max = {tau_max} s at the step {dt} s needs {bytes:.3e} bytes, more than the budget of {budget} bytes: increase dt or shorten the delay")]
+    HistoryTooLarge {
+        /// The largest delay.
+        tau_max: f64,
+        /// The step (RK4) or the current step (method of steps).
+        dt: f64,
+        /// Bytes needed.
+        bytes: f64,
+        /// Bytes allowed.
+        budget: u64,
+    },
+    /// The breakpoints `t0 + sum m_k tau_k` inside the interval would exceed
+    /// [`crate::MAX_BREAKPOINTS`] (many delays, short compared with the interval).
+    #[error("more than {budget} breakpoints of order {order} for {delays} delays on this interval: lower breakpoint_order or shorten the interval")]
+    TooManyBreakpoints {
+        /// The breakpoint order.
+        order: usize,
+        /// The number of delays.
+        delays: usize,
+        /// The budget.
+        budget: usize,
+    },
+    /// The [`crate::SampleSink`] receiving the output refused a sample (for example its output
+    /// could not be written); the integration stopped there.
+    #[error("the output stopped the integration: {reason}")]
+    OutputStopped {
+        /// Why.
+        reason: String,
+    },
     /// `integrator_by_name` got an unknown name.
     #[error("unknown integrator `{name}` (known: {known})")]
     UnknownIntegrator {

@@ -125,6 +125,34 @@ impl Default for IntegratorOptions {
     }
 }
 
+/// Memory budget of the history an integrator keeps to look delayed values up: 256 MiB.
+/// [`Rk4Hermite`] checks its ring buffer against it before allocating, the method of steps its
+/// stored dense output as it grows ([`IntegratorError::HistoryTooLarge`]).
+pub const MAX_HISTORY_BYTES: u64 = 1 << 28;
+
+/// Budget of the breakpoints the method of steps steps onto: at most this many
+/// ([`IntegratorError::TooManyBreakpoints`]), 8 MB of times.
+pub const MAX_BREAKPOINTS: usize = 1 << 20;
+
+/// Receives the output samples of an integration as they are produced, so that a long run need
+/// not be held in memory ([`DdeIntegrator::integrate_into`]). A [`Trajectory`] is a sink that
+/// keeps them all.
+pub trait SampleSink {
+    /// One sample `(t, x(t), x'(t))`, in increasing time.
+    ///
+    /// # Errors
+    /// Any error stops the integration and is returned by it (for example
+    /// [`IntegratorError::OutputStopped`] when the output cannot be written).
+    fn sample(&mut self, t: f64, x: &[f64], dx: &[f64]) -> Result<(), IntegratorError>;
+}
+
+impl SampleSink for Trajectory {
+    fn sample(&mut self, t: f64, x: &[f64], dx: &[f64]) -> Result<(), IntegratorError> {
+        self.push(t, x, dx);
+        Ok(())
+    }
+}
+
 /// An integrator of [`DdeSystem`]s. Object safe: `Box<dyn DdeIntegrator>`.
 pub trait DdeIntegrator: Send + Sync {
     /// The name used by [`integrator_by_name`].
@@ -146,6 +174,30 @@ pub trait DdeIntegrator: Send + Sync {
         t_end: f64,
         options: &IntegratorOptions,
     ) -> Result<Trajectory, IntegratorError>;
+
+    /// Integrates like [`DdeIntegrator::integrate`] but hands each output sample to `sink` as
+    /// it is produced instead of keeping them, and returns the counts. The memory then is the
+    /// history the method needs (bounded by the delay, [`MAX_HISTORY_BYTES`]) plus what the
+    /// sink keeps. The default runs [`DdeIntegrator::integrate`] and replays its samples; the
+    /// built-in methods stream.
+    ///
+    /// # Errors
+    /// Those of [`DdeIntegrator::integrate`], and any error of the sink.
+    fn integrate_into(
+        &self,
+        system: &dyn DdeSystem,
+        history: &History,
+        t0: f64,
+        t_end: f64,
+        options: &IntegratorOptions,
+        sink: &mut dyn SampleSink,
+    ) -> Result<Counts, IntegratorError> {
+        let traj = self.integrate(system, history, t0, t_end, options)?;
+        for i in 0..traj.len() {
+            sink.sample(traj.times()[i], traj.state(i), traj.derivative(i))?;
+        }
+        Ok(traj.counts())
+    }
 }
 
 /// The names accepted by [`integrator_by_name`].

@@ -39,7 +39,7 @@
 
 use crate::{
     call_rhs, validate_common, Counts, DdeIntegrator, DdeSystem, History, IntegratorError,
-    IntegratorOptions, Output, Trajectory,
+    IntegratorOptions, Output, SampleSink, Trajectory,
 };
 
 /// The method of steps with Dormand-Prince 5(4); see the [module documentation](self).
@@ -208,6 +208,40 @@ pub fn breakpoints(t0: f64, t_end: f64, delays: &[f64], order: usize) -> Vec<f64
     }
     out.push(t_end);
     out
+}
+
+/// Checks that [`breakpoints`] stays within [`crate::MAX_BREAKPOINTS`] before computing them:
+/// counts the candidates level by level (each level is at most the previous one times the
+/// number of delays, and only sums below `span` count).
+fn check_breakpoint_budget(span: f64, delays: &[f64], order: usize) -> Result<(), IntegratorError> {
+    let too_many = IntegratorError::TooManyBreakpoints {
+        order,
+        delays: delays.len(),
+        budget: crate::MAX_BREAKPOINTS,
+    };
+    let mut level: Vec<f64> = vec![0.0];
+    let mut total = 0usize;
+    for _ in 0..order {
+        if level.len().saturating_mul(delays.len()) > crate::MAX_BREAKPOINTS {
+            return Err(too_many);
+        }
+        let mut next: Vec<f64> = level
+            .iter()
+            .flat_map(|&s| delays.iter().map(move |&tau| s + tau))
+            .filter(|&v| v < span)
+            .collect();
+        next.sort_by(f64::total_cmp);
+        next.dedup();
+        total += next.len();
+        if total > crate::MAX_BREAKPOINTS {
+            return Err(too_many);
+        }
+        if next.is_empty() {
+            break;
+        }
+        level = next;
+    }
+    Ok(())
 }
 
 /// The dense output of the recent steps: contiguous storage from `start` on; the prefix of
@@ -412,13 +446,13 @@ fn combine(out: &mut [f64], x: &[f64], h: f64, a: &[f64], k: &[f64], dim: usize)
 /// The method of steps with the pair `P`: validation, breakpoints, stepping, dense output and
 /// output sampling, shared by [`MethodOfSteps`] and [`crate::MethodOfStepsDop853`].
 pub(crate) fn integrate_pair<P: Pair>(
-    name: &'static str,
     system: &dyn DdeSystem,
     history: &History,
     t0: f64,
     t_end: f64,
     options: &IntegratorOptions,
-) -> Result<Trajectory, IntegratorError> {
+    traj: &mut dyn SampleSink,
+) -> Result<Counts, IntegratorError> {
     let tau_max = validate_common(system, history, t0, t_end, options)?;
     let (rtol, atol) = (options.rtol, options.atol);
     if !(rtol > 0.0 && rtol.is_finite()) {
@@ -452,6 +486,11 @@ pub(crate) fn integrate_pair<P: Pair>(
         .unwrap_or(f64::INFINITY)
         .min(tau_min)
         .min((t_end - t0).max(f64::MIN_POSITIVE));
+    check_breakpoint_budget(
+        t_end - t0,
+        &delays,
+        options.breakpoint_order.max(P::MIN_BREAKPOINT_ORDER),
+    )?;
     let bps = breakpoints(
         t0,
         t_end,
@@ -475,7 +514,6 @@ pub(crate) fn integrate_pair<P: Pair>(
     };
     let mut cursors = vec![0usize; nd];
     let mut counts = Counts::default();
-    let mut traj = Trajectory::empty(dim, name);
 
     let (fsal, all) = (P::STAGES - 1, P::STAGES + P::EXTRA);
     let mut x = vec![0.0; dim];
@@ -500,12 +538,11 @@ pub(crate) fn integrate_pair<P: Pair>(
     };
     let mut next_time = 0;
     if every > 0 || times.first() == Some(&t0) {
-        traj.push(t0, &x, &k[..dim]);
+        traj.sample(t0, &x, &k[..dim])?;
         next_time += usize::from(every == 0);
     }
     if t_end == t0 {
-        traj.set_counts(counts);
-        return Ok(traj);
+        return Ok(counts);
     }
 
     // Starting step (Hairer, Norsett & Wanner, II.4).
@@ -644,19 +681,29 @@ pub(crate) fn integrate_pair<P: Pair>(
                 }
             }
             dense.push(t, h, &rcont);
+            let live = (dense.steps.len() - dense.start) as f64;
+            let bytes = live * (24 + 8 * ncoef * dim) as f64;
+            if bytes > crate::MAX_HISTORY_BYTES as f64 {
+                return Err(IntegratorError::HistoryTooLarge {
+                    tau_max,
+                    dt: h,
+                    bytes,
+                    budget: crate::MAX_HISTORY_BYTES,
+                });
+            }
             counts.steps += 1;
             // Output.
             if every > 0 {
                 accepted_since_output += 1;
                 if t_new >= t_end || accepted_since_output == every {
-                    traj.push(t_new, &xnew, &k[fsal * dim..(fsal + 1) * dim]);
+                    traj.sample(t_new, &xnew, &k[fsal * dim..(fsal + 1) * dim])?;
                     accepted_since_output = 0;
                 }
             } else {
                 while next_time < times.len() && (times[next_time] <= t_new || t_new >= t_end) {
                     let theta = ((times[next_time] - t) / h).min(1.0);
                     dense_point(&rcont, ncoef, dim, h, theta, &mut out_x, &mut out_f);
-                    traj.push(times[next_time], &out_x, &out_f);
+                    traj.sample(times[next_time], &out_x, &out_f)?;
                     next_time += 1;
                 }
             }
@@ -687,8 +734,7 @@ pub(crate) fn integrate_pair<P: Pair>(
             last_rejected = true;
         }
     }
-    traj.set_counts(counts);
-    Ok(traj)
+    Ok(counts)
 }
 
 impl DdeIntegrator for MethodOfSteps {
@@ -712,6 +758,21 @@ impl DdeIntegrator for MethodOfSteps {
         t_end: f64,
         options: &IntegratorOptions,
     ) -> Result<Trajectory, IntegratorError> {
-        integrate_pair::<Dp54>(self.name(), system, history, t0, t_end, options)
+        let mut traj = Trajectory::empty(system.dim(), self.name());
+        let counts = self.integrate_into(system, history, t0, t_end, options, &mut traj)?;
+        traj.set_counts(counts);
+        Ok(traj)
+    }
+
+    fn integrate_into(
+        &self,
+        system: &dyn DdeSystem,
+        history: &History,
+        t0: f64,
+        t_end: f64,
+        options: &IntegratorOptions,
+        sink: &mut dyn SampleSink,
+    ) -> Result<Counts, IntegratorError> {
+        integrate_pair::<Dp54>(system, history, t0, t_end, options, sink)
     }
 }

@@ -48,7 +48,7 @@
 use crate::trajectory::{hermite_combine, hermite_weight_derivatives, hermite_weights};
 use crate::{
     call_rhs, validate_common, Counts, DdeIntegrator, DdeSystem, History, IntegratorError,
-    IntegratorOptions, Output, Trajectory,
+    IntegratorOptions, Output, SampleSink, Trajectory,
 };
 
 /// RK4 with a cubic Hermite history; see the [module documentation](self).
@@ -186,6 +186,21 @@ impl DdeIntegrator for Rk4Hermite {
         t_end: f64,
         options: &IntegratorOptions,
     ) -> Result<Trajectory, IntegratorError> {
+        let mut traj = Trajectory::empty(system.dim(), self.name());
+        let counts = self.integrate_into(system, history, t0, t_end, options, &mut traj)?;
+        traj.set_counts(counts);
+        Ok(traj)
+    }
+
+    fn integrate_into(
+        &self,
+        system: &dyn DdeSystem,
+        history: &History,
+        t0: f64,
+        t_end: f64,
+        options: &IntegratorOptions,
+        traj: &mut dyn SampleSink,
+    ) -> Result<Counts, IntegratorError> {
         let tau_max = validate_common(system, history, t0, t_end, options)?;
         let h = options.dt;
         if !(h > 0.0 && h.is_finite()) {
@@ -241,7 +256,18 @@ impl DdeIntegrator for Rk4Hermite {
         }
         let n_steps = n_steps as usize;
 
-        let cap = (tau_max / h).ceil() as usize + 3;
+        // The ring buffer: x and x' of `cap` samples, checked against the budget first.
+        let cap_f = (tau_max / h).ceil() + 3.0;
+        let bytes = cap_f * (2 * dim * std::mem::size_of::<f64>()) as f64;
+        if !(bytes <= crate::MAX_HISTORY_BYTES as f64) {
+            return Err(IntegratorError::HistoryTooLarge {
+                tau_max,
+                dt: h,
+                bytes,
+                budget: crate::MAX_HISTORY_BYTES,
+            });
+        }
+        let cap = cap_f as usize;
         let mut ring = Ring {
             cap,
             dim,
@@ -258,7 +284,6 @@ impl DdeIntegrator for Rk4Hermite {
             peak_history_steps: cap as u64,
             ..Counts::default()
         };
-        let mut traj = Trajectory::empty(dim, self.name());
 
         let mut xn = vec![0.0; dim];
         let mut k1 = vec![0.0; dim];
@@ -287,25 +312,25 @@ impl DdeIntegrator for Rk4Hermite {
                 Output::Every(k) => {
                     if n == n_steps {
                         if n == 0 || (tn - t_end).abs() <= 1e-9 * h {
-                            traj.push(t_end, ring.x(n), ring.f(n));
+                            traj.sample(t_end, ring.x(n), ring.f(n))?;
                         } else {
                             let theta = (t_end - grid.t(n - 1)) / h;
                             hermite_point(&ring, n - 1, h, theta, &mut out_x, &mut out_f);
-                            traj.push(t_end, &out_x, &out_f);
+                            traj.sample(t_end, &out_x, &out_f)?;
                         }
                     } else if n % k == 0 {
-                        traj.push(tn, ring.x(n), ring.f(n));
+                        traj.sample(tn, ring.x(n), ring.f(n))?;
                     }
                 }
                 Output::Times(ts) => {
                     while next_time < ts.len() && (ts[next_time] <= tn + 1e-9 * h || n == n_steps) {
                         let t = ts[next_time];
                         if n == 0 {
-                            traj.push(t, ring.x(0), ring.f(0));
+                            traj.sample(t, ring.x(0), ring.f(0))?;
                         } else {
                             let theta = (t - grid.t(n - 1)) / h;
                             hermite_point(&ring, n - 1, h, theta, &mut out_x, &mut out_f);
-                            traj.push(t, &out_x, &out_f);
+                            traj.sample(t, &out_x, &out_f)?;
                         }
                         next_time += 1;
                     }
@@ -391,7 +416,6 @@ impl DdeIntegrator for Rk4Hermite {
             }
             counts.steps += 1;
         }
-        traj.set_counts(counts);
-        Ok(traj)
+        Ok(counts)
     }
 }
