@@ -11,7 +11,8 @@
 //! integrators with [`integrators::IntegratorError::InvalidDelay`]: fold it into `A0` instead.
 
 use integrators::{
-    integrator_by_name, DdeSystem, History, IntegratorError, IntegratorOptions, Trajectory,
+    integrator_by_name, Counts, DdeSystem, History, IntegratorError, IntegratorOptions, SampleSink,
+    Trajectory,
 };
 use spectral::LinearDelaySystem;
 
@@ -104,7 +105,15 @@ impl LinearDde {
                         return Err(SimulationError::NonFiniteForcing { what, value });
                     }
                 }
-                (f.b.iter().map(|b| b * f.amplitude).collect(), f.omega)
+                let bf: Vec<f64> = f.b.iter().map(|b| b * f.amplitude).collect();
+                if bf.iter().any(|v| !v.is_finite()) {
+                    // B F overflows: the amplitude is too large for this B.
+                    return Err(SimulationError::NonFiniteForcing {
+                        what: "amplitude * B",
+                        value: f.amplitude,
+                    });
+                }
+                (bf, f.omega)
             }
         };
         Ok(Self {
@@ -169,6 +178,25 @@ pub fn simulate(
 ) -> Result<Trajectory, SimulationError> {
     let integrator = integrator_by_name(method)?;
     Ok(integrator.integrate(system, history, 0.0, t_end, options)?)
+}
+
+/// Like [`simulate`], but each output sample goes to `sink` as it is produced (nothing is
+/// kept): the memory is the integrator's history, bounded by the delay. Returns the counts and
+/// the integrator's name.
+///
+/// # Errors
+/// An unknown method name, the integrator's errors, and those of the sink.
+pub fn simulate_into(
+    system: &LinearDde,
+    method: &str,
+    history: &History,
+    t_end: f64,
+    options: &IntegratorOptions,
+    sink: &mut dyn SampleSink,
+) -> Result<(Counts, &'static str), SimulationError> {
+    let integrator = integrator_by_name(method)?;
+    let counts = integrator.integrate_into(system, history, 0.0, t_end, options, sink)?;
+    Ok((counts, integrator.name()))
 }
 
 /// `min(1e-3, tau_min / 20, 0.05 / rho(A0))`, shrunk so that it divides the smallest delay (no

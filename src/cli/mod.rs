@@ -2,6 +2,11 @@
 //!
 //! Every subcommand prints a readable table by default and one JSON object with `--json`.
 //! Errors go to stderr; bad input exits with status 2, a failed computation with 1.
+//!
+//! Output goes through a writer ([`run_with`]): an output that cannot be written (a full disk,
+//! a file-size limit) is reported as `error: writing output: ...` with status 1. A closed pipe
+//! (`dde roots ... | head -1`) is not an error: the command stops quietly with status 0, as the
+//! reader asked for no more.
 
 mod roots;
 mod show;
@@ -9,6 +14,8 @@ mod simulate;
 mod sweep;
 mod tune;
 
+use std::ffi::OsString;
+use std::io::{self, Write};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -36,6 +43,22 @@ impl CliError {
         Self {
             message: e.to_string(),
             status: 1,
+        }
+    }
+
+    /// The output could not be written: status 1 with `writing output: ...`, except for a
+    /// closed pipe, which ends the command quietly (empty message, status 0).
+    pub fn output(e: &io::Error) -> Self {
+        if e.kind() == io::ErrorKind::BrokenPipe {
+            Self {
+                message: String::new(),
+                status: 0,
+            }
+        } else {
+            Self {
+                message: format!("writing output: {e}"),
+                status: 1,
+            }
         }
     }
 }
@@ -78,13 +101,38 @@ enum Command {
     Sweep(sweep::SweepArgs),
 }
 
-/// Runs the command line with the process arguments.
+/// Runs the command line with the process arguments, stdout and stderr.
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let stdout = io::stdout();
+    let mut out = io::BufWriter::new(stdout.lock());
+    let stderr = io::stderr();
+    let mut err = stderr.lock();
+    let status = run_with(std::env::args_os(), &mut out, &mut err);
+    ExitCode::from(status)
+}
+
+/// Runs the command line in process: `args` as the process arguments (the first is the program
+/// name), the output written to `out` (and flushed), messages to `err`. Returns the exit status:
+/// 0 on success (and on a closed output pipe), 1 for a failed computation or an output that
+/// cannot be written, 2 for bad input (arguments or problem file).
+pub fn run_with<I, T>(args: I, out: &mut dyn Write, err: &mut dyn Write) -> u8
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
         Err(e) => {
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            let text = e.render().to_string();
+            return if e.use_stderr() {
+                let _ = write!(err, "{text}");
+                2
+            } else {
+                match write!(out, "{text}").and_then(|()| out.flush()) {
+                    Ok(()) => 0,
+                    Err(e) => report(&CliError::output(&e), err),
+                }
+            };
         }
     };
     let result = match cli.command {
@@ -92,19 +140,27 @@ pub fn main() -> ExitCode {
         Command::Show(args) => show::run(&args),
         Command::Roots(args) => roots::run_roots(&args),
         Command::Abscissa(args) => roots::run_abscissa(&args),
-        Command::Simulate(args) => simulate::run(&args),
+        Command::Simulate(args) => simulate::run(&args, out).map(|()| String::new()),
         Command::Sweep(args) => sweep::run(&args),
     };
-    match result {
-        Ok(output) => {
-            println!("{output}");
-            ExitCode::SUCCESS
+    let written = result.and_then(|text| {
+        if !text.is_empty() {
+            writeln!(out, "{text}").map_err(|e| CliError::output(&e))?;
         }
-        Err(e) => {
-            eprintln!("error: {}", e.message);
-            ExitCode::from(e.status)
-        }
+        out.flush().map_err(|e| CliError::output(&e))
+    });
+    match written {
+        Ok(()) => 0,
+        Err(e) => report(&e, err),
     }
+}
+
+/// Prints `error: ...` (unless the message is empty: a closed pipe) and returns the status.
+fn report(e: &CliError, err: &mut dyn Write) -> u8 {
+    if !e.message.is_empty() {
+        let _ = writeln!(err, "error: {}", e.message);
+    }
+    e.status
 }
 
 /// Formats a number for tables: 6 significant digits, scientific when very large or small.

@@ -1,15 +1,16 @@
 //! `dde simulate`: integrate a linear system or a forced resonator from a problem file.
 
+use std::io::{self, Write};
 use std::path::PathBuf;
 
 use clap::Args;
-use integrators::{History, IntegratorError, IntegratorOptions, Output};
+use integrators::{History, IntegratorError, IntegratorOptions, Output, SampleSink};
 use serde_json::json;
 
 use super::{fmt_num, CliError};
 use crate::problem::{Problem, ProblemKind};
 use crate::simulation::{
-    default_step, forced_coupled_system, simulate, LinearDde, SimulationError,
+    default_step, forced_coupled_system, simulate_into, LinearDde, SimulationError,
 };
 
 /// Arguments of `dde simulate`.
@@ -59,7 +60,10 @@ fn integrator_error(e: SimulationError) -> CliError {
     }
 }
 
-pub(crate) fn run(args: &SimulateArgs) -> Result<String, CliError> {
+/// Runs `dde simulate`, writing to `out`. The samples are streamed (CSV rows written as they
+/// are produced, or only the last one kept for the summary), so the memory is the integrator's
+/// history, bounded by the delay, whatever `--t-end`.
+pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let problem = Problem::from_file(&args.file)?;
     let (system, dde) = match &problem.kind {
         ProblemKind::QuasiPolynomial(_) => {
@@ -82,6 +86,18 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<String, CliError> {
         return Err(CliError::input("--every must be at least 1"));
     }
     let dt = args.dt.unwrap_or_else(|| default_step(&system));
+    let longest = system
+        .delays()
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(k, _)| k);
+    // The field a history over its budget is blamed on, besides --dt.
+    let delay_field = match (&problem.kind, longest) {
+        (ProblemKind::Resonator(_), _) => "resonator.branch and resonator.freq_hz".to_string(),
+        (_, Some(k)) => format!("linear_system.delayed[{k}].tau"),
+        _ => "linear_system".to_string(),
+    };
     // --dt is RK4's step and the adaptive method's first and maximum step; without it the
     // adaptive method chooses its own.
     let options = IntegratorOptions {
@@ -93,7 +109,58 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<String, CliError> {
         output: Output::Every(args.every),
         ..IntegratorOptions::default()
     };
-    finish(args, &problem, &dde, &options)
+    finish(args, &problem, &dde, &options, out).map_err(|mut e| {
+        if e.status == 2 && e.message.contains("the history for the delay") {
+            e.message = format!(
+                "{}: field `{delay_field}` with --dt: {}",
+                problem.path.display(),
+                e.message
+            );
+        }
+        e
+    })
+}
+
+/// Writes each sample as a CSV row `t,x0,x1,...` (the format of
+/// `integrators::Trajectory::write_csv`) as it arrives; keeps the write error, if any, and
+/// stops the integration with it.
+struct CsvSink<'a> {
+    out: &'a mut dyn Write,
+    error: Option<io::Error>,
+}
+
+impl SampleSink for CsvSink<'_> {
+    fn sample(&mut self, t: f64, x: &[f64], _dx: &[f64]) -> Result<(), IntegratorError> {
+        let mut row = || -> io::Result<()> {
+            write!(self.out, "{t}")?;
+            for v in x {
+                write!(self.out, ",{v:e}")?;
+            }
+            writeln!(self.out)
+        };
+        row().map_err(|e| {
+            let reason = e.to_string();
+            self.error = Some(e);
+            IntegratorError::OutputStopped { reason }
+        })
+    }
+}
+
+/// Keeps the count of samples and the last one, for the summary.
+struct SummarySink {
+    samples: usize,
+    t: f64,
+    x: Vec<f64>,
+}
+
+impl SampleSink for SummarySink {
+    fn sample(&mut self, t: f64, x: &[f64], _dx: &[f64]) -> Result<(), IntegratorError> {
+        self.samples += 1;
+        self.t = t;
+        self.x.clear();
+        self.x.extend_from_slice(x);
+        Ok(())
+    }
 }
 
 fn finish(
@@ -101,7 +168,8 @@ fn finish(
     problem: &Problem,
     dde: &LinearDde,
     options: &IntegratorOptions,
-) -> Result<String, CliError> {
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
     let history = History::constant(
         problem
             .simulation
@@ -110,20 +178,36 @@ fn finish(
             .unwrap_or_else(|| vec![0.0; problem.dim()]),
     );
     let start = std::time::Instant::now();
-    let traj =
-        simulate(dde, &args.method, &history, args.t_end, options).map_err(integrator_error)?;
-    let wall = start.elapsed().as_secs_f64();
     if args.csv {
-        return Ok(traj.to_csv_string().trim_end().to_string());
+        let mut header = String::from("t");
+        for j in 0..problem.dim() {
+            header.push_str(&format!(",x{j}"));
+        }
+        writeln!(out, "{header}").map_err(|e| CliError::output(&e))?;
+        let mut sink = CsvSink { out, error: None };
+        let result = simulate_into(dde, &args.method, &history, args.t_end, options, &mut sink);
+        if let Some(e) = sink.error {
+            return Err(CliError::output(&e));
+        }
+        result.map_err(integrator_error)?;
+        return Ok(());
     }
-    let counts = traj.counts();
-    if args.json {
-        return Ok(json!({
+    let mut sink = SummarySink {
+        samples: 0,
+        t: 0.0,
+        x: Vec::new(),
+    };
+    let (counts, method) =
+        simulate_into(dde, &args.method, &history, args.t_end, options, &mut sink)
+            .map_err(integrator_error)?;
+    let wall = start.elapsed().as_secs_f64();
+    let text = if args.json {
+        json!({
             "file": problem.path.display().to_string(),
-            "method": traj.method(),
-            "t_end": traj.end(),
-            "final_state": traj.final_state(),
-            "samples": traj.len(),
+            "method": method,
+            "t_end": sink.t,
+            "final_state": sink.x,
+            "samples": sink.samples,
             "counts": {
                 "rhs_evaluations": counts.rhs_evaluations,
                 "steps": counts.steps,
@@ -131,25 +215,23 @@ fn finish(
             },
             "wall_time_s": wall,
         })
-        .to_string());
-    }
-    let state: Vec<String> = traj
-        .final_state()
-        .iter()
-        .map(|v| format!("{v:.10e}"))
-        .collect();
-    Ok([
-        format!("method      {}", traj.method()),
-        format!("t           0 .. {}", fmt_num(traj.end())),
-        format!("x(t_end)    [{}]", state.join(", ")),
-        format!(
-            "work        {} steps ({} rejected), {} right-hand sides, {} s",
-            counts.steps,
-            counts.rejected_steps,
-            counts.rhs_evaluations,
-            fmt_num(wall)
-        ),
-        "use --csv for the trajectory".to_string(),
-    ]
-    .join("\n"))
+        .to_string()
+    } else {
+        let state: Vec<String> = sink.x.iter().map(|v| format!("{v:.10e}")).collect();
+        [
+            format!("method      {method}"),
+            format!("t           0 .. {}", fmt_num(sink.t)),
+            format!("x(t_end)    [{}]", state.join(", ")),
+            format!(
+                "work        {} steps ({} rejected), {} right-hand sides, {} s",
+                counts.steps,
+                counts.rejected_steps,
+                counts.rhs_evaluations,
+                fmt_num(wall)
+            ),
+            "use --csv for the trajectory".to_string(),
+        ]
+        .join("\n")
+    };
+    writeln!(out, "{text}").map_err(|e| CliError::output(&e))
 }
