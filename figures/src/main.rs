@@ -25,11 +25,20 @@ struct Args {
     list: bool,
 }
 
+/// Progress and listings on stdout; a closed or full stdout does not stop (or panic) the run:
+/// the files are its product, and their failures are reported.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 fn main() -> ExitCode {
     let args = Args::parse();
     if args.list {
         for e in figures::registry() {
-            println!("{:<16} {}", e.name, e.about);
+            say!("{:<16} {}", e.name, e.about);
         }
         return ExitCode::SUCCESS;
     }
@@ -65,14 +74,14 @@ fn run(
         let t = Instant::now();
         let fig = (e.build)()?;
         fig.write(out)?;
-        println!(
+        say!(
             "{:<16} {:>8.3} s  {}",
             e.name,
             t.elapsed().as_secs_f64(),
             out.join(format!("{}.png", e.name)).display()
         );
     }
-    println!(
+    say!(
         "{:<16} {:>8.3} s",
         "all figures",
         start.elapsed().as_secs_f64()
@@ -82,9 +91,13 @@ fn run(
         for name in PAPER_FIGURES {
             let from = out.join(format!("{name}.png"));
             let to = dir.join(format!("{name}.png"));
-            std::fs::copy(&from, &to).map_err(|e| FigureError::Io(to.display().to_string(), e))?;
+            plot::write_atomically(&to, |tmp| {
+                std::fs::copy(&from, tmp)
+                    .map(|_| ())
+                    .map_err(|e| FigureError::Io(String::new(), e))
+            })?;
         }
-        println!(
+        say!(
             "README copies of {} in {}",
             PAPER_FIGURES.join(", "),
             dir.display()

@@ -220,23 +220,30 @@ fn color(i: usize) -> RGBColor {
 }
 
 impl Figure {
-    /// Writes `NAME.svg`, `NAME.png` and `NAME.csv` into `dir`.
+    /// Writes `NAME.svg`, `NAME.png` and `NAME.csv` into `dir`. Each file is written under a
+    /// temporary name in `dir` and renamed into place once complete ([`write_atomically`]),
+    /// so a failed write never leaves a truncated file under its final name.
+    ///
+    /// # Errors
+    /// [`FigureError::Io`] or [`FigureError::Render`] naming the file that failed.
     pub fn write(&self, dir: &Path) -> Result<(), FigureError> {
         std::fs::create_dir_all(dir).map_err(|e| FigureError::Io(dir.display().to_string(), e))?;
         let svg = dir.join(format!("{}.svg", self.name));
+        write_atomically(&svg, |tmp| {
+            let root = SVGBackend::new(tmp, self.size).into_drawing_area();
+            self.draw(&root)?;
+            root.present().map_err(render_error)
+        })?;
         let png = dir.join(format!("{}.png", self.name));
-        {
-            let root = SVGBackend::new(&svg, self.size).into_drawing_area();
+        write_atomically(&png, |tmp| {
+            let root = BitMapBackend::new(tmp, self.size).into_drawing_area();
             self.draw(&root)?;
-            root.present().map_err(render_error)?;
-        }
-        {
-            let root = BitMapBackend::new(&png, self.size).into_drawing_area();
-            self.draw(&root)?;
-            root.present().map_err(render_error)?;
-        }
+            root.present().map_err(render_error)
+        })?;
         let csv = dir.join(format!("{}.csv", self.name));
-        std::fs::write(&csv, self.csv()).map_err(|e| FigureError::Io(csv.display().to_string(), e))
+        write_atomically(&csv, |tmp| {
+            std::fs::write(tmp, self.csv()).map_err(|e| FigureError::Io(String::new(), e))
+        })
     }
 
     /// The numbers drawn, one row per point: `panel,series,x,y` (as given, before any log).
@@ -278,6 +285,43 @@ impl Figure {
         }
         Ok(())
     }
+}
+
+/// Writes `path` by calling `write` on a temporary name in the same folder (same extension, so
+/// that plotters picks the same format), syncing it and renaming it into place. On any failure
+/// the temporary file is removed, the final name is left as it was, and the error names `path`.
+///
+/// # Errors
+/// That of `write`, of the sync or of the rename, naming `path`.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), FigureError>,
+) -> Result<(), FigureError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp{ext}", std::process::id()));
+    let shown = path.display().to_string();
+    let result = write(&tmp)
+        .and_then(|()| {
+            std::fs::File::open(&tmp)
+                .and_then(|f| f.sync_all())
+                .map_err(|e| FigureError::Io(String::new(), e))
+        })
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| FigureError::Io(String::new(), e)));
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        match e {
+            FigureError::Io(_, io) => FigureError::Io(shown, io),
+            FigureError::Render(m) => FigureError::Render(format!("{shown}: {m}")),
+            other => other,
+        }
+    })
 }
 
 fn render_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> FigureError {

@@ -99,3 +99,51 @@ fn work_precision_reads_jitcdde_csv_and_measures_every_integrator() {
         assert!(p.windows(2).all(|w| w[1].steps >= w[0].steps), "{name}");
     }
 }
+
+#[test]
+fn a_failed_write_names_the_file_exits_1_and_leaves_no_partial_file() {
+    // `tuning.png` is a non-empty directory: the PNG cannot be renamed into place.
+    let dir = temp_dir("failed-write");
+    std::fs::create_dir_all(dir.join("tuning.png").join("keep")).unwrap();
+    let out = figures(&["--only", "tuning", "--out", dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("tuning.png"), "{stderr}");
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    // The SVG before it is complete; no temporary file is left behind.
+    assert!(names.iter().all(|n| !n.contains("tmp")), "{names:?}");
+    assert!(names.contains(&"tuning.svg".to_string()), "{names:?}");
+    assert!(!names.contains(&"tuning.csv".to_string()), "{names:?}");
+}
+
+#[test]
+fn write_atomically_keeps_the_old_file_when_the_writer_fails() {
+    let dir = temp_dir("atomic");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("data.csv");
+    std::fs::write(&path, "old,complete\n").unwrap();
+    let r = figures::plot::write_atomically(&path, |tmp| {
+        std::fs::write(tmp, "new,trunc").unwrap();
+        Err(figures::FigureError::Io(
+            String::new(),
+            std::io::Error::new(std::io::ErrorKind::StorageFull, "disk full"),
+        ))
+    });
+    let e = r.unwrap_err();
+    assert!(e.to_string().contains("data.csv"), "{e}");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "old,complete\n");
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        1,
+        "no temporary left"
+    );
+    figures::plot::write_atomically(&path, |tmp| {
+        std::fs::write(tmp, "new,complete\n")
+            .map_err(|e| figures::FigureError::Io(String::new(), e))
+    })
+    .unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "new,complete\n");
+}
