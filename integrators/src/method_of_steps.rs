@@ -486,6 +486,13 @@ pub(crate) fn integrate_pair<P: Pair>(
         .unwrap_or(f64::INFINITY)
         .min(tau_min)
         .min((t_end - t0).max(f64::MIN_POSITIVE));
+    // Every step is at most h_max long: more than max_steps of them is known before starting.
+    if (t_end - t0) / h_max > options.max_steps as f64 {
+        return Err(IntegratorError::TooManySteps {
+            max_steps: options.max_steps,
+            t: t0,
+        });
+    }
     check_breakpoint_budget(
         t_end - t0,
         &delays,
