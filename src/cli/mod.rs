@@ -138,8 +138,12 @@ where
     let result = match cli.command {
         Command::Tune(args) => tune::run(&args),
         Command::Show(args) => show::run(&args),
-        Command::Roots(args) => roots::run_roots(&args),
-        Command::Abscissa(args) => roots::run_abscissa(&args),
+        Command::Roots(args) => {
+            roots::run_roots(&args).map_err(|e| name_culprit(e, &args.file, &args.method))
+        }
+        Command::Abscissa(args) => {
+            roots::run_abscissa(&args).map_err(|e| name_culprit(e, &args.file, &args.method))
+        }
         Command::Simulate(args) => simulate::run(&args, out).map(|()| String::new()),
         Command::Sweep(args) => sweep::run(&args),
     };
@@ -153,6 +157,24 @@ where
         Ok(()) => 0,
         Err(e) => report(&e, err),
     }
+}
+
+/// Bad input from the root finders names what it is about: `--region` for a region, `--method`
+/// (with the problem file) for a method that does not apply or is unknown, else the file.
+fn name_culprit(mut e: CliError, file: &std::path::Path, method: &str) -> CliError {
+    let file = file.display().to_string();
+    if e.status != 2 || e.message.starts_with(&file) || e.message.starts_with("--") {
+        return e;
+    }
+    let m = &e.message;
+    e.message = if m.contains("region") || m.contains("QPmR grid") {
+        format!("--region: {m}")
+    } else if m.contains("does not apply") || m.contains("unknown method") {
+        format!("{file}: --method {method}: {m}")
+    } else {
+        format!("{file}: {m}")
+    };
+    e
 }
 
 /// Prints `error: ...` (unless the message is empty: a closed pipe) and returns the status.

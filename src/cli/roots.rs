@@ -16,13 +16,13 @@ use crate::stability::{abscissa, AbscissaMethod};
 #[derive(Debug, Args)]
 pub struct RootsArgs {
     /// The problem file (TOML).
-    file: PathBuf,
+    pub(crate) file: PathBuf,
     /// RE_MIN,RE_MAX,IM_MIN,IM_MAX
     #[arg(long, allow_hyphen_values = true)]
     region: String,
     /// qpmr, spectral, newton or auto.
     #[arg(long, default_value = "auto")]
-    method: String,
+    pub(crate) method: String,
     /// Starting guess RE,IM for `--method newton` (repeatable).
     #[arg(long, allow_hyphen_values = true)]
     guess: Vec<String>,
@@ -35,10 +35,10 @@ pub struct RootsArgs {
 #[derive(Debug, Args)]
 pub struct AbscissaArgs {
     /// The problem file (TOML).
-    file: PathBuf,
+    pub(crate) file: PathBuf,
     /// auto (= spectral), spectral or qpmr.
     #[arg(long, default_value = "auto")]
-    method: String,
+    pub(crate) method: String,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,

@@ -50,6 +50,26 @@ pub struct SimulateArgs {
 /// with 1; everything decided by the input alone (including a step too small for the horizon:
 /// `TooManySteps`) with 2.
 fn integrator_error(e: SimulationError) -> CliError {
+    // Name the argument behind each error decided by the input.
+    let arg = match &e {
+        SimulationError::Integrator(i) => match i {
+            IntegratorError::InvalidInterval { .. } => Some("--t-end"),
+            IntegratorError::InvalidStep { .. } | IntegratorError::DelayShorterThanStep { .. } => {
+                Some("--dt")
+            }
+            IntegratorError::TooManySteps { .. } => Some("--t-end and --dt"),
+            IntegratorError::InvalidTolerance { .. } => Some("--rtol/--atol"),
+            IntegratorError::InvalidOutput { .. } => Some("--every"),
+            IntegratorError::UnknownIntegrator { .. } => Some("--method"),
+            IntegratorError::TooManyBreakpoints { .. } => Some("--t-end"),
+            _ => None,
+        },
+        SimulationError::NonFiniteForcing { .. } => Some("simulation.forcing_amplitude"),
+        _ => None,
+    };
+    if let Some(arg) = arg {
+        return CliError::input(format!("{arg}: {e}"));
+    }
     match e {
         SimulationError::Integrator(
             IntegratorError::NonFiniteState { .. }
@@ -68,7 +88,7 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
     let (system, dde) = match &problem.kind {
         ProblemKind::QuasiPolynomial(_) => {
             return Err(CliError::input(format!(
-            "{}: a quasi_polynomial has no state to simulate; give a linear_system or a resonator",
+            "{}: [quasi_polynomial] has no state to simulate; give a [linear_system] or a [resonator]",
             problem.path.display()
         )))
         }

@@ -142,7 +142,7 @@ pub(crate) fn run(args: &SweepArgs) -> Result<String, CliError> {
         &options,
     )
     .map_err(|e| match e {
-        Error::Model(m) => CliError::input(m),
+        Error::Model(m) => super::tune::model_arg_error(m),
         Error::Spectral(e) => super::roots::spectral_error(e),
         other => CliError::failure(other),
     })?;

@@ -35,6 +35,26 @@ pub struct TuneArgs {
     json: bool,
 }
 
+/// A model error as bad input naming the command-line argument behind it (`--freq-hz` or
+/// `--wbar` for the frequency, `--alpha`, `--branch`, `--param NAME`).
+pub(crate) fn model_arg_error(e: crate::ModelError) -> CliError {
+    use crate::ModelError as M;
+    let arg = match &e {
+        M::NonFinite { field, .. } | M::NotPositive { field, .. } | M::Overflow { field, .. } => {
+            match field.as_str() {
+                "omega" => "--freq-hz/--wbar".to_string(),
+                "alpha" => "--alpha".to_string(),
+                "g_p" | "g_v" | "tau" => "--freq-hz/--wbar and --alpha".to_string(),
+                other => format!("--param {other}"),
+            }
+        }
+        M::BranchZero(_) | M::NegativeDelayBranch { .. } => "--branch".to_string(),
+        M::FrequencyChoice => "--freq-hz/--wbar".to_string(),
+        M::InvalidRange { .. } | M::PointCount { .. } => "--wbar".to_string(),
+    };
+    CliError::input(format!("{arg}: {e}"))
+}
+
 /// Applies `NAME=VALUE` overrides to Table 1.
 pub(crate) fn parameters_with_overrides(overrides: &[String]) -> Result<Parameters, CliError> {
     let mut p = Parameters::TABLE_1;
@@ -61,7 +81,7 @@ pub(crate) fn parameters_with_overrides(overrides: &[String]) -> Result<Paramete
         };
         *slot = value;
     }
-    p.validate()?;
+    p.validate().map_err(model_arg_error)?;
     Ok(p)
 }
 
@@ -72,7 +92,8 @@ pub(crate) fn run(args: &TuneArgs) -> Result<String, CliError> {
         (None, Some(w)) => w * params.natural_frequency(),
         (None, None) => unreachable!("clap requires one of --freq-hz and --wbar"),
     };
-    let t = tuning::tune(&params, args.variant, omega, args.alpha, args.branch)?;
+    let t = tuning::tune(&params, args.variant, omega, args.alpha, args.branch)
+        .map_err(model_arg_error)?;
     let wbar = omega / params.natural_frequency();
     // Echo the frequency as given rather than as recomputed from omega (no 14.999999999999998).
     let freq_hz = args.freq_hz.unwrap_or_else(|| t.freq_hz());
