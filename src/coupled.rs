@@ -35,6 +35,9 @@ pub const THETA_1: usize = 2;
 /// Index of `th_a` in the state vector.
 pub const THETA_A: usize = 0;
 
+/// An entry of the matrices: its formula, its value, and the inputs it depends on.
+type Entry<'a> = (&'a str, f64, &'a [(&'a str, f64)]);
+
 /// The primary system with a tuned absorber.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CoupledSystem {
@@ -108,7 +111,7 @@ impl CoupledSystem {
         let t = &self.tuning;
         let (a0, a1) = (self.a0(), self.a1());
         let b = 1.0 / p.j_1;
-        let entries: [(&str, f64, &[(&str, f64)]); 11] = [
+        let entries: [Entry<'_>; 11] = [
             (
                 "A0[1][0] = -(k_a - g_p)/j_a",
                 a0[(1, 0)],

@@ -31,8 +31,10 @@ const LINGER: Duration = Duration::from_secs(120);
 /// Peak memory growth allowed during one input.
 const MEMORY_BUDGET: usize = 512 << 20;
 /// No allocation may take the live heap above this (the allocator returns null: an abort,
-/// which fails the test run as it should).
-const MEMORY_CAP: usize = 3 << 30;
+/// which fails the test run as it should). Generous, because the heap counts reserved but
+/// untouched capacity (the root finders reserve about 1 GB per call) and runs over the time
+/// budget go on in the background; what is touched is checked against [`MEMORY_BUDGET`].
+const MEMORY_CAP: usize = 16 << 30;
 /// Output kept per input; beyond it writes fail (the command must then exit 1).
 const OUTPUT_BUDGET: usize = 8 << 20;
 /// Seed of the default run.

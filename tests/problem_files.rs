@@ -55,12 +55,12 @@ fn example_files_parse() {
         other => panic!("{other:?}"),
     }
     let n = Problem::from_file(root.join("neutral.toml")).unwrap();
-    assert!(n.quasi_polynomial().is_neutral());
+    assert!(n.quasi_polynomial().unwrap().is_neutral());
     let o = Problem::from_file(root.join("oscillator.toml")).unwrap();
     assert_eq!(o.dim(), 2);
     assert_eq!(o.simulation.history, Some(vec![1.0, 0.0]));
     let s = Problem::from_file(root.join("retarded_scalar.toml")).unwrap();
-    assert!(!s.quasi_polynomial().is_neutral());
+    assert!(!s.quasi_polynomial().unwrap().is_neutral());
 }
 
 #[test]

@@ -259,7 +259,7 @@ impl DdeIntegrator for Rk4Hermite {
         // The ring buffer: x and x' of `cap` samples, checked against the budget first.
         let cap_f = (tau_max / h).ceil() + 3.0;
         let bytes = cap_f * (2 * dim * std::mem::size_of::<f64>()) as f64;
-        if !(bytes <= crate::MAX_HISTORY_BYTES as f64) {
+        if bytes.is_nan() || bytes > crate::MAX_HISTORY_BYTES as f64 {
             return Err(IntegratorError::HistoryTooLarge {
                 tau_max,
                 dt: h,
