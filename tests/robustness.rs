@@ -278,3 +278,29 @@ fn simulate_memory_does_not_grow_with_the_horizon() {
     assert!(peak_kb > 0);
     assert!(peak_kb < 30_000, "peak RSS {peak_kb} kB");
 }
+
+#[test]
+fn sweep_is_bitwise_reproducible_across_runs_and_thread_counts() {
+    let run = |threads: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_dde"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args([
+                "sweep",
+                "--variant",
+                "extended",
+                "--wbar",
+                "0.5,1.5,12",
+                "--json",
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v.as_object_mut().unwrap().remove("stats"); // wall times
+        v.to_string()
+    };
+    let first = run("2");
+    assert_eq!(run("2"), first);
+    assert_eq!(run("1"), first);
+}
