@@ -241,7 +241,9 @@ pub fn abscissa_at(
         Err(ModelError::NegativeDelayBranch { tau, .. }) => return Ok(Err(tau)),
         Err(e) => return Err(e.into()),
     };
-    let problem = CoupledSystem::new(*params, t).root_problem();
+    let coupled = CoupledSystem::new(*params, t);
+    // The checked expansion: an overflow is an error, not a panic in `from_system`.
+    let problem = coupled.try_root_problem()?;
     Ok(Ok(abscissa_with_guesses(&problem, method, guesses)?))
 }
 

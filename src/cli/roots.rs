@@ -16,13 +16,13 @@ use crate::stability::{abscissa, AbscissaMethod};
 #[derive(Debug, Args)]
 pub struct RootsArgs {
     /// The problem file (TOML).
-    file: PathBuf,
+    pub(crate) file: PathBuf,
     /// RE_MIN,RE_MAX,IM_MIN,IM_MAX
     #[arg(long, allow_hyphen_values = true)]
     region: String,
     /// qpmr, spectral, newton or auto.
     #[arg(long, default_value = "auto")]
-    method: String,
+    pub(crate) method: String,
     /// Starting guess RE,IM for `--method newton` (repeatable).
     #[arg(long, allow_hyphen_values = true)]
     guess: Vec<String>,
@@ -35,22 +35,32 @@ pub struct RootsArgs {
 #[derive(Debug, Args)]
 pub struct AbscissaArgs {
     /// The problem file (TOML).
-    file: PathBuf,
+    pub(crate) file: PathBuf,
     /// auto (= spectral), spectral or qpmr.
     #[arg(long, default_value = "auto")]
-    method: String,
+    pub(crate) method: String,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
 }
 
-/// The root finders' problem for a problem file.
-pub(crate) fn root_problem(problem: &Problem) -> RootProblem {
-    match &problem.kind {
-        ProblemKind::QuasiPolynomial(q) => RootProblem::from_quasi_polynomial(q.clone()),
-        ProblemKind::Resonator(c) => c.root_problem(),
-        _ => RootProblem::from_system(problem.linear_system().expect("systems have one")),
-    }
+/// The root finders' problem for a problem file. The checked expansion of `det M(s)` runs
+/// first, so that one over its budget or overflowing is an error naming the section instead of
+/// a panic in `RootProblem::from_system`; a resonator also carries its model's exact zero root
+/// (`CoupledSystem::exact_zero_root`).
+pub(crate) fn root_problem(problem: &Problem) -> Result<RootProblem, CliError> {
+    let qp = problem.quasi_polynomial()?;
+    Ok(match (&problem.kind, problem.linear_system()) {
+        (_, None) => RootProblem::from_quasi_polynomial(qp),
+        (ProblemKind::Resonator(c), Some(system)) => {
+            let p = RootProblem::from_system_with_expansion(system, qp);
+            match c.exact_zero_root() {
+                Some(reason) => p.with_exact_zero_root(reason),
+                None => p,
+            }
+        }
+        (_, Some(system)) => RootProblem::from_system_with_expansion(system, qp),
+    })
 }
 
 /// Invalid requests and inapplicable methods are bad input; anything else is a failure.
@@ -64,6 +74,8 @@ pub(crate) fn spectral_error(e: SpectralError) -> CliError {
         | SpectralError::InvalidRegion { .. }
         | SpectralError::NotApplicable { .. }
         | SpectralError::MemoryBudget { .. }
+        | SpectralError::ExpansionTooLarge { .. }
+        | SpectralError::ExpansionOverflow { .. }
         | SpectralError::UnknownMethod(_)
         | SpectralError::InvalidOption { .. } => CliError::input(e),
         _ => CliError::failure(e),
@@ -136,7 +148,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
             .collect::<Result<Vec<_>, _>>()?;
         Box::new(NewtonFinder::from_guesses(guesses))
     };
-    let rp = root_problem(&problem);
+    let rp = root_problem(&problem)?;
     let result = finder.find(&rp, &region).map_err(spectral_error)?;
     if args.json {
         let roots: Vec<Value> = result.roots.iter().map(root_json).collect();
@@ -212,7 +224,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
 pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
     let method: AbscissaMethod = args.method.parse().map_err(CliError::input)?;
-    let rp = root_problem(&problem);
+    let rp = root_problem(&problem)?;
     let a = abscissa(&rp, method).map_err(spectral_error)?;
     if args.json {
         let v = json!({

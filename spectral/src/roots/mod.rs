@@ -290,12 +290,30 @@ pub const MAX_COMPANION_ENTRIES: usize = 32_000_000;
 impl Problem {
     /// A problem given by its linear delay system; the quasi-polynomial is the exact expansion
     /// of `det M(s)`.
+    ///
+    /// # Panics
+    /// When the expansion overflows or exceeds its budget; [`Problem::try_from_system`] returns
+    /// that as an error.
     pub fn from_system(system: LinearDelaySystem) -> Self {
+        let q = system.characteristic_quasi_polynomial();
+        Self::from_system_with_expansion(system, q)
+    }
+
+    /// As [`Problem::from_system`], the expansion's failure an error.
+    ///
+    /// # Errors
+    /// [`SpectralError::ExpansionTooLarge`] or [`SpectralError::ExpansionOverflow`].
+    pub fn try_from_system(system: LinearDelaySystem) -> Result<Self, SpectralError> {
+        let q = system.try_characteristic_quasi_polynomial()?;
+        Ok(Self::from_system_with_expansion(system, q))
+    }
+
+    /// As [`Problem::from_system`], with the expansion of `det M(s)` already computed
+    /// (`expansion` must be `system.characteristic_quasi_polynomial()`).
+    pub fn from_system_with_expansion(system: LinearDelaySystem, expansion: QuasiPolynomial) -> Self {
         let model = expansion_error_model(&system);
         Self {
-            quasi_polynomial: system
-                .characteristic_quasi_polynomial()
-                .with_error_model(model),
+            quasi_polynomial: expansion.with_error_model(model),
             given_system: Some(system),
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
