@@ -28,7 +28,12 @@ fn dde_json(args: &[&str]) -> Value {
 }
 
 fn abscissa(file: &str, method: &str) -> Value {
-    dde_json(&["abscissa", &format!("tests/data/{file}"), "--method", method])
+    dde_json(&[
+        "abscissa",
+        &format!("tests/data/{file}"),
+        "--method",
+        method,
+    ])
 }
 
 fn roots(file: &str, region: &str, method: &str) -> Value {
@@ -106,7 +111,9 @@ fn zero_roots_are_found_reported_and_counted() {
     let r = roots("rigid_resonator.toml", "-1,1,-1,1", "auto");
     assert_eq!(r["certified"], Value::Bool(true), "{r}");
     assert!(
-        root_values(&r).iter().any(|(s, e, _)| s.norm() <= e + 1e-12),
+        root_values(&r)
+            .iter()
+            .any(|(s, e, _)| s.norm() <= e + 1e-12),
         "{r}"
     );
 }
@@ -154,7 +161,11 @@ fn close_roots_are_returned_separately_at_rounding_level() {
             let r = roots(file, "-1,0,-1,1", method);
             assert_eq!(r["certified"], Value::Bool(true), "{file} {method}: {r}");
             let v = root_values(&r);
-            assert_eq!(v.len(), 2, "{file} {method}: two roots, not one double: {r}");
+            assert_eq!(
+                v.len(),
+                2,
+                "{file} {method}: two roots, not one double: {r}"
+            );
             for (s, err, m) in &v {
                 assert_eq!(*m, 1, "{file} {method}: {r}");
                 let nearest = oracle
@@ -191,12 +202,20 @@ fn a_five_fold_cluster_gives_the_right_certified_abscissa() {
         assert_eq!(r["certified"], Value::Bool(true), "{method}: {r}");
         let x = f(&r, "abscissa");
         let err = f(&r, "abscissa_error");
-        assert!((x - oracle.re).abs() <= err, "{method}: {x} +- {err} vs {oracle}");
+        assert!(
+            (x - oracle.re).abs() <= err,
+            "{method}: {x} +- {err} vs {oracle}"
+        );
         let top = &r["rightmost"];
         assert_eq!(top["multiplicity"], 5, "{method}: {r}");
         let radius = f(top, "cluster_radius");
         let centre = Complex64::new(f(top, "re"), f(top, "im"));
-        assert!((centre - oracle.conj()).norm().min((centre - oracle).norm()) <= radius);
+        assert!(
+            (centre - oracle.conj())
+                .norm()
+                .min((centre - oracle).norm())
+                <= radius
+        );
         assert_eq!(r["stable"], Value::Bool(true), "{method}: {r}");
     }
 }
@@ -211,7 +230,11 @@ fn the_neutral_chain_bound_is_rigorous_and_neutral_problems_get_an_abscissa() {
     assert!((far[0].0.re - 1.43706).abs() < 1e-5, "{r}");
     let c_d = f(&r, "chain_bound");
     assert_eq!(r["chain_bound_exact"], Value::Bool(false));
-    assert!(c_d >= far[0].0.re, "c_D {c_d} below a root's real part {}", far[0].0.re);
+    assert!(
+        c_d >= far[0].0.re,
+        "c_D {c_d} below a root's real part {}",
+        far[0].0.re
+    );
     for method in ABSCISSA_METHODS {
         let a = abscissa("neutral_incommensurate.toml", method);
         assert!(f(&a, "abscissa") >= c_d, "{method}: {a}");
@@ -240,7 +263,10 @@ fn the_neutral_chain_bound_is_rigorous_and_neutral_problems_get_an_abscissa() {
             .iter()
             .map(|r| r.0.re)
             .fold(f64::NEG_INFINITY, f64::max);
-        assert!((best - x).abs() <= f(&a, "abscissa_error") + 1e-12, "{x} vs {best}");
+        assert!(
+            (best - x).abs() <= f(&a, "abscissa_error") + 1e-12,
+            "{x} vs {best}"
+        );
         assert_eq!(a["stable"], Value::Bool(x < 0.0), "{method}: {a}");
     }
 }

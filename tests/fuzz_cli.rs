@@ -12,9 +12,7 @@
 //!
 //! The default run is deterministic: seed [`DEFAULT_SEED`], [`DEFAULT_CASES`] inputs. The long
 //! run: `DDE_FUZZ_CASES=12000 cargo test --test fuzz_cli -- --nocapture` (and `DDE_FUZZ_SEED`
-//! for another seed). Panics inside the root finders, collocation and stability code
-//! ([`KNOWN_ISSUE_FILES`], owned elsewhere) are listed with their reproducing input but do not
-//! fail the run; everything else does.
+//! for another seed). Every input counts, the root finders' included.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::fmt::Write as _;
@@ -41,12 +39,6 @@ const OUTPUT_BUDGET: usize = 8 << 20;
 const DEFAULT_SEED: u64 = 0x5EED_DDE0_F022_2026;
 /// Inputs of the default run.
 const DEFAULT_CASES: usize = 1500;
-/// Panics in these files are known issues owned elsewhere: listed, not failed.
-const KNOWN_ISSUE_FILES: &[&str] = &[
-    "spectral/src/roots/",
-    "spectral/src/collocation.rs",
-    "src/stability.rs",
-];
 
 struct Counting;
 
@@ -664,14 +656,6 @@ fn write_file(dir: &Path, i: usize, text: &str) {
     std::fs::write(&p, text).expect("temporary problem file");
 }
 
-/// Valid problems with extreme numbers are not given to `roots` and `abscissa` (they are
-/// counted as skipped): the root finders, owned elsewhere, still run for minutes or allocate
-/// gigabytes on some of them (the known issues listed in `docs/robustness.md`). Extreme numbers
-/// that make a file invalid are still generated for them, and for every other subcommand.
-const EXTREME: &[&str] = &[
-    "1e308", "1e-308", "5e-324", "1e200", "1e150", "1e100", "1e-200", "1e9", "1e6", "branch",
-];
-
 #[test]
 fn fuzz_cli_no_panic_abort_hang_or_unnamed_error() {
     let cases: usize = std::env::var("DDE_FUZZ_CASES")
@@ -705,38 +689,19 @@ fn fuzz_cli_no_panic_abort_hang_or_unnamed_error() {
     }));
     let mut rng = Rng(seed | 1, false);
     let trace = std::env::var_os("DDE_FUZZ_TRACE").is_some();
-    let mut skipped = 0usize;
-    let mut skipped_known = 0usize;
-    let long_run = std::env::var_os("DDE_FUZZ_KNOWN").is_some();
     let start = Instant::now();
     let mut statuses = [0usize; 3];
     let mut failures: Vec<String> = Vec::new();
-    let mut known: Vec<String> = Vec::new();
     let mut timeouts = 0;
     for i in 0..cases {
         let path = dir.join(format!("case{}.toml", i % 8));
         rng.1 = false;
         let args = command_line(&mut rng, &path.display().to_string());
         let root_finding = matches!(args.get(1).map(String::as_str), Some("roots" | "abscissa"));
-        // Moderate numbers for most inputs of the root finders; see EXTREME.
+        // Moderate numbers for most inputs of the root finders, extreme ones for the rest.
         rng.1 = root_finding && rng.chance(0.85);
         let text = problem_file(&mut rng);
         write_file(&dir, i, &text);
-        let parsed = torsional_dr::problem::Problem::from_toml(&text, &path).ok();
-        if root_finding && parsed.is_some() && EXTREME.iter().any(|x| text.contains(x)) {
-            skipped += 1;
-            continue;
-        }
-        // Known issue 1 (docs/robustness.md): a root exactly at s = 0 makes `roots` run for
-        // many seconds; such inputs run only with DDE_FUZZ_KNOWN=1, where they are listed.
-        let root_at_zero = parsed
-            .as_ref()
-            .and_then(|p| p.quasi_polynomial().ok())
-            .is_some_and(|q| q.eval(num_complex::Complex64::new(0.0, 0.0)).norm() == 0.0);
-        if root_finding && root_at_zero && !long_run {
-            skipped_known += 1;
-            continue;
-        }
         if trace {
             eprintln!("case {i}: {:?}", &args[1..]);
         }
@@ -766,25 +731,14 @@ fn fuzz_cli_no_panic_abort_hang_or_unnamed_error() {
                 }
             }
             Outcome::Panicked(at) => {
-                let line = format!("panic at {at}: {}", describe());
-                if KNOWN_ISSUE_FILES.iter().any(|f| at.contains(f)) {
-                    known.push(line);
-                } else {
-                    failures.push(line);
-                }
+                failures.push(format!("panic at {at}: {}", describe()));
             }
             Outcome::TimedOut(rx) => {
-                let line = format!("over the time budget of {TIME_BUDGET:?}: {}", describe());
-                // Root finding (roots, abscissa, sweep) runs in the files owned elsewhere.
-                if matches!(
-                    args.get(1).map(String::as_str),
-                    Some("roots" | "abscissa" | "sweep")
-                ) {
-                    known.push(line);
-                } else {
-                    failures.push(line);
-                    timeouts += 1;
-                }
+                failures.push(format!(
+                    "over the time budget of {TIME_BUDGET:?}: {}",
+                    describe()
+                ));
+                timeouts += 1;
                 // Let the runaway run end (it would skew the next inputs), within reason.
                 if rx.recv_timeout(LINGER).is_err() || timeouts >= 3 {
                     failures.push("a run over the time budget did not end; fuzzing stopped".into());
@@ -799,20 +753,13 @@ fn fuzz_cli_no_panic_abort_hang_or_unnamed_error() {
     let _ = std::fs::remove_dir_all(&dir);
     eprintln!(
         "fuzz_cli: seed {seed:#x}, {cases} inputs in {:.1} s: exit 0: {}, exit 1: {}, exit 2: {}; \
-         {} skipped (extreme input to the root finders), {} skipped (known issue 1), \
-         {} failures, {} known issues (out of scope)",
+         {} failures",
         start.elapsed().as_secs_f64(),
         statuses[0],
         statuses[1],
         statuses[2],
-        skipped,
-        skipped_known,
         failures.len(),
-        known.len()
     );
-    for k in &known {
-        eprintln!("known issue: {k}");
-    }
     assert!(
         failures.is_empty(),
         "{} failures:\n{}",

@@ -73,10 +73,11 @@ pub struct QuasiPolynomial {
 /// product of the row sums of `|M|(s)`, a larger bound, stands in ([`ErrorModel::RowSums`]).
 #[derive(Debug, Clone, PartialEq)]
 pub enum ErrorModel {
-    /// The expanded permanent: `(p, d, c)` for each term `c |s|^p e^{-Re(s) d}`.
+    /// The expanded permanent: for each total delay `d`, the coefficients `c_p >= 0` (ascending
+    /// in `p`) of its terms `c_p |s|^p e^{-Re(s) d}`.
     Permanent {
-        /// The terms.
-        terms: Vec<(u32, f64, f64)>,
+        /// `(d, coefficients)` per total delay.
+        terms: Vec<(f64, Vec<f64>)>,
         /// The dimension `n`.
         dim: usize,
     },
@@ -97,9 +98,9 @@ impl ErrorModel {
             ErrorModel::Permanent { terms, dim } => {
                 let sum: f64 = terms
                     .iter()
-                    .map(|&(p, d, c)| {
-                        let w = if d == 0.0 { 1.0 } else { (-s.re * d).exp() };
-                        c * r.powi(p as i32) * w
+                    .map(|(d, coefficients)| {
+                        let w = if *d == 0.0 { 1.0 } else { (-s.re * d).exp() };
+                        coefficients.iter().rev().fold(0.0, |acc, c| acc * r + c) * w
                     })
                     .sum();
                 4.0 * *dim as f64 * f64::EPSILON * sum

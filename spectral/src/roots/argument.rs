@@ -313,9 +313,12 @@ fn edge_phase(
         *ev += 1;
         let s = a + dir * t;
         let (h, dh) = q.eval_with_derivative(s);
-        if h.norm() <= 1e-13 * q.eval_scale(s)
+        let scale = q.eval_scale(s);
+        // The rounding floor (which for an expansion can exceed the scale) only where h is
+        // small relative to its terms: elsewhere it cannot matter.
+        if h.norm() <= 1e-13 * scale
             || !h.is_finite()
-            || h.norm() <= 4.0 * super::verify::rounding_floor(q, s)
+            || (h.norm() <= 1e-3 * scale && h.norm() <= 4.0 * super::verify::rounding_floor(q, s))
         {
             None
         } else {

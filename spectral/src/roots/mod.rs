@@ -310,7 +310,10 @@ impl Problem {
 
     /// As [`Problem::from_system`], with the expansion of `det M(s)` already computed
     /// (`expansion` must be `system.characteristic_quasi_polynomial()`).
-    pub fn from_system_with_expansion(system: LinearDelaySystem, expansion: QuasiPolynomial) -> Self {
+    pub fn from_system_with_expansion(
+        system: LinearDelaySystem,
+        expansion: QuasiPolynomial,
+    ) -> Self {
         let model = expansion_error_model(&system);
         Self {
             quasi_polynomial: expansion.with_error_model(model),
@@ -462,15 +465,24 @@ fn expansion_error_model(system: &LinearDelaySystem) -> ErrorModel {
         }
     }
     let full = dp[(1 << n) - 1].take().unwrap_or_default();
-    let terms = full
+    // Group by delay multiplicities (then by power), in the map's order.
+    let mut grouped: std::collections::BTreeMap<Vec<u8>, Vec<f64>> = Default::default();
+    for ((p, mult), c) in full {
+        let row = grouped.entry(mult).or_default();
+        if row.len() <= p as usize {
+            row.resize(p as usize + 1, 0.0);
+        }
+        row[p as usize] += c;
+    }
+    let terms = grouped
         .into_iter()
-        .map(|((p, mult), c)| {
+        .map(|(mult, coefficients)| {
             let d: f64 = mult
                 .iter()
                 .zip(&mats[1..])
                 .map(|(&m, (tau, _))| f64::from(m) * tau)
                 .sum();
-            (p, d, c)
+            (d, coefficients)
         })
         .collect();
     ErrorModel::Permanent { terms, dim: n }
