@@ -296,3 +296,34 @@ fn both_methods_agree_on_every_verdict() {
         }
     }
 }
+
+#[test]
+fn a_high_degree_quasi_polynomial_allocates_no_companion_matrices() {
+    // Degree 20000: its companion system would be 20000 x 20000 dense (3.2 GB per matrix).
+    let dir = std::env::temp_dir().join(format!("dde-certificates-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("degree20000.toml");
+    let ones = vec!["1.0"; 20001].join(",");
+    std::fs::write(
+        &path,
+        format!("[quasi_polynomial]\ndelays = [0.0, 1.0]\ncoefficients = [[{ones}], [1.0]]\n"),
+    )
+    .unwrap();
+    for method in ["qpmr", "auto"] {
+        let start = std::time::Instant::now();
+        let out = Command::new(env!("CARGO_BIN_EXE_dde"))
+            .args(["roots", path.to_str().unwrap(), "--region", "-1,1,0,1"])
+            .args(["--method", method, "--json"])
+            .output()
+            .expect("dde runs");
+        assert!(out.status.code().is_some_and(|c| c <= 2), "{method}: {out:?}");
+        assert!(start.elapsed().as_secs_f64() < 20.0, "{method}");
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_dde"))
+        .args(["roots", path.to_str().unwrap(), "--region", "-1,1,0,1"])
+        .args(["--method", "spectral"])
+        .output()
+        .expect("dde runs");
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
