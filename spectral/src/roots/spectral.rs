@@ -360,6 +360,15 @@ impl SpectralFinder {
     pub(crate) fn system(problem: &Problem) -> Result<&LinearDelaySystem, SpectralError> {
         match (problem.delay_type(), problem.system()) {
             (DelayType::Retarded, Some(s)) => Ok(s),
+            (DelayType::Retarded, None) => Err(SpectralError::NotApplicable {
+                method: "spectral".into(),
+                reason: format!(
+                    "the quasi-polynomial has degree {}: its companion system would exceed {} \
+                     matrix entries (use qpmr)",
+                    problem.quasi_polynomial().degree(),
+                    super::MAX_COMPANION_ENTRIES
+                ),
+            }),
             (t, _) => Err(SpectralError::NotApplicable {
                 method: "spectral".into(),
                 reason: format!(
