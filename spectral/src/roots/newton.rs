@@ -363,7 +363,7 @@ impl RootFinder for NewtonFinder {
         }
         let (polished, s) = polish_all(q, &seeds, &self.options);
         stats.absorb(&s);
-        let dropped = seeds.len() - polished.len();
+        let dropped = seeds.len().saturating_sub(polished.len());
         if dropped > 0 {
             notes.push(format!("{dropped} starts did not converge"));
         }

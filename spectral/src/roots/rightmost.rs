@@ -221,6 +221,9 @@ pub fn verdict(
     exact_zero: Option<&str>,
     chain: Option<(f64, bool)>,
 ) -> (Option<bool>, String) {
+    // A neutral abscissa that is the chain bound, not a root, and not exact, is only an upper
+    // bound on the true one: it can prove stability, never instability.
+    let upper_bound_only = chain.is_some_and(|(c_d, exact)| !exact && abscissa <= c_d);
     if let Some(why) = exact_zero {
         return (Some(false), format!("not asymptotically stable: {why}"));
     }
@@ -258,6 +261,15 @@ pub fn verdict(
             Some(true),
             format!(
                 "stable: the certified abscissa {abscissa:e} is below 0 by more than its error bound {abscissa_error:.1e}"
+            ),
+        )
+    } else if upper_bound_only {
+        (
+            None,
+            format!(
+                "undecided: the chain bound {abscissa:e} is an upper bound on the neutral chains' \
+                 real parts (exact only for rationally independent delays), and no root right of \
+                 it was found"
             ),
         )
     } else if abscissa - abscissa_error > 0.0 {

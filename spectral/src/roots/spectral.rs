@@ -460,7 +460,7 @@ impl RootFinder for SpectralFinder {
             stats.eigenproblem_size = stats.eigenproblem_size.max(n * (nodes + 1));
             let (polished, s) = polish_all(q, &starts, &self.options.newton);
             stats.absorb(&s);
-            let unconverged = starts.len() - polished.len();
+            let unconverged = starts.len().saturating_sub(polished.len());
             let roots: Vec<Root> = polished.into_iter().map(|(_, r)| r).collect();
             let a = assemble(q, region, roots, &self.options.argument);
             let mut stop_reason = a.stop_reason();
