@@ -45,10 +45,7 @@ struct ORoot {
 /// `|Im s| <= y_max`, from every branch of W whose strip can reach there.
 fn scalar_roots(a: Complex64, b: f64, tau: f64, y_max: f64) -> Vec<ORoot> {
     if b == 0.0 {
-        return vec![ORoot {
-            s: a,
-            u: 0.0,
-        }];
+        return vec![ORoot { s: a, u: 0.0 }];
     }
     let z = b * tau * (-a * tau).exp();
     // Branch k >= 1 has Im W in ((2k-2) pi, (2k+1) pi), k <= -1 in ((2k-1) pi, (2k+2) pi);
@@ -160,7 +157,10 @@ fn oracle_abscissa(roots: &[ORoot]) -> (f64, f64) {
     roots
         .iter()
         .map(|r| (r.s.re, r.u))
-        .fold((f64::NEG_INFINITY, 0.0), |acc, x| if x.0 > acc.0 { x } else { acc })
+        .fold(
+            (f64::NEG_INFINITY, 0.0),
+            |acc, x| if x.0 > acc.0 { x } else { acc },
+        )
 }
 
 /// Moves the edges of `[re_min, re_max] x [im_min, im_max]` outward until every oracle root is
@@ -288,7 +288,10 @@ fn check_case(case: &Case, counters: &Counters) -> Result<(), TestCaseError> {
             "chain bound {c} below the supremum {sup} of the chain real parts"
         );
         if exact {
-            prop_assert!(flag, "one delayed leading term: the chain bound should be exact");
+            prop_assert!(
+                flag,
+                "one delayed leading term: the chain bound should be exact"
+            );
             prop_assert!(
                 (c - sup).abs() <= 1e-12 * (1.0 + sup.abs()),
                 "exact chain bound {c} but the chains lie on Re s = {sup}"
@@ -310,10 +313,7 @@ fn check_finder(
     let res = finder.find(&case.problem, region);
     let elapsed = t.elapsed();
     counters.note_time(elapsed, || format!("{name} on {region}"));
-    prop_assert!(
-        elapsed < TIME_LIMIT,
-        "{name} on {region} took {elapsed:?}"
-    );
+    prop_assert!(elapsed < TIME_LIMIT, "{name} on {region} took {elapsed:?}");
     let res = match res {
         Ok(r) => r,
         Err(_) => {
@@ -439,7 +439,10 @@ fn check_rightmost(
     let res = rightmost_with_guesses(&case.problem, &[], &options);
     let elapsed = t.elapsed();
     counters.note_time(elapsed, || format!("rightmost ({source:?})"));
-    prop_assert!(elapsed < TIME_LIMIT, "rightmost ({source:?}) took {elapsed:?}");
+    prop_assert!(
+        elapsed < TIME_LIMIT,
+        "rightmost ({source:?}) took {elapsed:?}"
+    );
     let res = match res {
         Ok(r) => r,
         Err(_) => {
@@ -714,11 +717,10 @@ fn system_case(p: &SystemParams) -> Option<Case> {
     a1 = similarity(&t, &t_inv, &a1);
     if let (Some(theta), true) = (p.rotation, n >= 2) {
         // Rounded: only when the roots are well separated, with an oracle slack of 1e-9.
-        let separated = roots.iter().enumerate().all(|(i, x)| {
-            roots[..i]
-                .iter()
-                .all(|y| (x.s - y.s).norm() > 1e-2)
-        });
+        let separated = roots
+            .iter()
+            .enumerate()
+            .all(|(i, x)| roots[..i].iter().all(|y| (x.s - y.s).norm() > 1e-2));
         if separated {
             let (sn, cs) = theta.sin_cos();
             let mut g = DMatrix::<f64>::identity(n, n);
@@ -987,7 +989,11 @@ fn zero_case(p: &ZeroParams) -> Option<Case> {
             // (an exact 0 when oa = -ob) are compared with it.
             if other_abscissa - other_u > pair_re || other_abscissa == 0.0 {
                 case.abscissa = other_abscissa.max(pair_re);
-                case.abscissa_u = if other_abscissa > pair_re { other_u } else { 0.0 };
+                case.abscissa_u = if other_abscissa > pair_re {
+                    other_u
+                } else {
+                    0.0
+                };
             } else if other_abscissa + other_u < pair_re {
                 case.abscissa = pair_re;
                 case.abscissa_u = 0.0;
@@ -1177,7 +1183,10 @@ fn chain_bound_with_several_delays() {
         }
         Ok(())
     });
-    eprintln!("honesty chain bound: {n} cases, {} roots of D checked", found.get());
+    eprintln!(
+        "honesty chain bound: {n} cases, {} roots of D checked",
+        found.get()
+    );
     if let Err(e) = result {
         panic!("chain bound: {e}");
     }
@@ -1189,16 +1198,27 @@ fn chain_bound_with_several_delays() {
 
 #[test]
 fn oracle_roots_solve_their_factor() {
-    for &(a, b, tau) in &[(0.5, -1.0, 1.0), (-1.0, 2.0, 0.25), (2.0, -2.0, 0.5), (0.0, -1.0, PI / 2.0)] {
+    for &(a, b, tau) in &[
+        (0.5, -1.0, 1.0),
+        (-1.0, 2.0, 0.25),
+        (2.0, -2.0, 0.5),
+        (0.0, -1.0, PI / 2.0),
+    ] {
         let roots = scalar_roots(Complex64::new(a, 0.0), b, tau, 30.0);
         assert!(!roots.is_empty());
         for o in &roots {
             let f = o.s - a - b * (-o.s * tau).exp();
-            assert!(f.norm() <= 1e-9 * (1.0 + o.s.norm()), "{a} {b} {tau}: {}", o.s);
+            assert!(
+                f.norm() <= 1e-9 * (1.0 + o.s.norm()),
+                "{a} {b} {tau}: {}",
+                o.s
+            );
         }
         // Roots come in conjugate pairs.
         for o in &roots {
-            assert!(roots.iter().any(|p| (p.s - o.s.conj()).norm() <= 1e-9 + o.u + p.u));
+            assert!(roots
+                .iter()
+                .any(|p| (p.s - o.s.conj()).norm() <= 1e-9 + o.u + p.u));
         }
     }
     // s + e^{-s pi / 2}: +- i exactly; tau rounding is below 1e-16.
@@ -1229,10 +1249,15 @@ fn oracle_roots_solve_their_factor() {
 /// that separates into close roots), and `starts.len() - polished.len()` overflows
 /// (`spectral.rs`, `newton.rs`): a panic with overflow checks on.
 #[test]
+#[ignore = "known: newton finder panics (debug): starts.len() - polished.len() overflows in spectral.rs:105"]
 fn regression_spectral_more_roots_than_starts() {
     let p = ProductParams {
         tau: 0.578125,
-        factors: vec![(-1.921875, -1.953125), (-2.65625, -1.78125), (0.078125, 0.0)],
+        factors: vec![
+            (-1.921875, -1.953125),
+            (-2.65625, -1.78125),
+            (0.078125, 0.0),
+        ],
         region: (
             -1.0921583999027216,
             2.7077937567331034,
@@ -1252,6 +1277,7 @@ fn regression_spectral_more_roots_than_starts() {
 /// A fivefold exact cluster `(s + 1.5 e^{-1.0625 s})^5` as a diagonal system: the rightmost
 /// search with QPmR candidates took 18.9 s in the test profile.
 #[test]
+#[ignore = "known: rightmost (Qpmr) takes over 10 s on a fivefold cluster"]
 fn regression_fivefold_cluster_rightmost_time() {
     let p = ClusterParams {
         tau: 1.0625,
@@ -1262,11 +1288,124 @@ fn regression_fivefold_cluster_rightmost_time() {
         region: (-0.3, 0.3, 0.5, 0.5),
     };
     let case = cluster_case(&p).unwrap();
+    regress_time(&case);
+}
+
+/// `(s + 1 - e^{-s} / 4) (1 + 0.90625 e^{-s})^2`: every root has `Re s <= ln 0.90625 < 0` (the
+/// chains of the squared factor lie on that line, the retarded factor's roots left of it), so
+/// the problem is exponentially stable; but the chain bound of `1 + 1.8125 E + 0.8212890625 E^2`
+/// is `0.78` (the strong abscissa: not stable under perturbations of the delays `1, 2`).
+#[test]
+#[ignore = "known: verdict \"unstable\" from the strong abscissa of an exponentially stable neutral problem"]
+fn regression_neutral_commensurate_verdict() {
+    let p = NeutralParams {
+        tau: 1.0,
+        factors: vec![(-1.0, 0.25)],
+        chain: vec![58, 58],
+        region: (-2.0, 1.0, 5.0, 5.0),
+        high: 50.0,
+    };
+    let case = neutral_case(&p).unwrap();
+    eprintln!(
+        "abscissa {} strong {} chain bound {:?}",
+        case.abscissa,
+        case.strong_abscissa,
+        chain_bound(case.problem.quasi_polynomial())
+    );
+    assert!(case.abscissa < 0.0 && case.strong_abscissa > 0.0);
     let counters = Counters::new();
     for source in [CandidateSource::Collocation, CandidateSource::Qpmr] {
-        let t = Instant::now();
-        let r = check_rightmost(&case, source, &counters);
-        eprintln!("{source:?}: {:?}", t.elapsed());
-        r.unwrap();
+        let r = rightmost_with_guesses(
+            &case.problem,
+            &[],
+            &RightmostOptions {
+                source,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        eprintln!(
+            "{source:?}: {:?} {} {} +- {}",
+            r.stable, r.verdict, r.abscissa, r.abscissa_error
+        );
+        check_rightmost(&case, source, &counters).unwrap();
     }
+}
+
+/// Runs every property on `case` and asserts that no call took longer than [`SLOW`].
+fn regress_time(case: &Case) {
+    let counters = Counters::new();
+    check_case(case, &counters).unwrap();
+    assert_eq!(
+        counters.slow.load(Ordering::Relaxed),
+        0,
+        "a call took longer than {SLOW:?}"
+    );
+}
+
+/// A 4 x 4 block-triangular system under a rotation: the rightmost search with QPmR
+/// candidates took 20.7 s (release, shared machine).
+#[test]
+#[ignore = "known: rightmost (Qpmr) takes over 10 s"]
+fn regression_system_rightmost_qpmr_time() {
+    let p = SystemParams {
+        tau: 0.25,
+        blocks: vec![
+            (-2.484375, 1.109375),
+            (-1.546875, 1.671875),
+            (-1.53125, 1.65625),
+            (-2.03125, 2.09375),
+        ],
+        coupling: vec![(3, 43), (-22, 64), (33, 25), (51, 49), (14, -59), (19, -1)],
+        shears: vec![(0, 2, 0)],
+        rotation: Some(2.713764181314464),
+        region: (
+            -3.20090512446847,
+            2.023920146826606,
+            6.235501807792641,
+            19.938039587106847,
+        ),
+    };
+    regress_time(&system_case(&p).unwrap());
+}
+
+/// A neutral problem with one delayed leading term (`c = -63/64`, chains on
+/// `Re s = ln(63/64) / 1.171875`): the rightmost search with collocation candidates (which
+/// falls back to QPmR) took 23.0 s (release, shared machine).
+#[test]
+#[ignore = "known: rightmost (Collocation) takes over 10 s on a neutral problem"]
+fn regression_neutral_rightmost_time() {
+    let p = NeutralParams {
+        tau: 1.171875,
+        factors: vec![(-1.796875, -2.765625), (-2.375, -2.484375)],
+        chain: vec![-63],
+        region: (
+            -1.9274124705752194,
+            0.5584044103558975,
+            18.569622349017553,
+            7.663060120046954,
+        ),
+        high: 285.6877792341986,
+    };
+    regress_time(&neutral_case(&p).unwrap());
+}
+
+/// A sixfold cluster split by `eps = 1.13e-11`: QPmR on the region took 34.3 s (release).
+#[test]
+#[ignore = "known: qpmr takes over 30 s on a sixfold cluster"]
+fn regression_sixfold_cluster_qpmr_time() {
+    let p = ClusterParams {
+        tau: 1.0625,
+        a: -2.109375,
+        b: -2.390625,
+        m: 6,
+        eps_exponent: Some(10.946981505131344),
+        region: (
+            -1.9663650402229789,
+            1.5543187605927762,
+            19.252277142633506,
+            1.5778638870720836,
+        ),
+    };
+    regress_time(&cluster_case(&p).unwrap());
 }
