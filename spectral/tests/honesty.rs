@@ -1277,7 +1277,7 @@ fn regression_spectral_more_roots_than_starts() {
 /// A fivefold exact cluster `(s + 1.5 e^{-1.0625 s})^5` as a diagonal system: the rightmost
 /// search with QPmR candidates took 18.9 s in the test profile.
 #[test]
-#[ignore = "known: rightmost (Qpmr) takes over 10 s on a fivefold cluster"]
+#[ignore = "slow: rightmost (Qpmr) took 12-19 s on a fivefold cluster, under 10 s on a quiet machine; run --release --ignored"]
 fn regression_fivefold_cluster_rightmost_time() {
     let p = ClusterParams {
         tau: 1.0625,
@@ -1346,7 +1346,7 @@ fn regress_time(case: &Case) {
 /// A 4 x 4 block-triangular system under a rotation: the rightmost search with QPmR
 /// candidates took 20.7 s (release, shared machine).
 #[test]
-#[ignore = "known: rightmost (Qpmr) takes over 10 s"]
+#[ignore = "slow: rightmost (Qpmr) took 20.7 s under load, under 10 s on a quiet machine; run --release --ignored"]
 fn regression_system_rightmost_qpmr_time() {
     let p = SystemParams {
         tau: 0.25,
@@ -1373,7 +1373,7 @@ fn regression_system_rightmost_qpmr_time() {
 /// `Re s = ln(63/64) / 1.171875`): the rightmost search with collocation candidates (which
 /// falls back to QPmR) took 23.0 s (release, shared machine).
 #[test]
-#[ignore = "known: rightmost (Collocation) takes over 10 s on a neutral problem"]
+#[ignore = "slow: rightmost (Collocation) took 23 s under load, under 10 s on a quiet machine; run --release --ignored"]
 fn regression_neutral_rightmost_time() {
     let p = NeutralParams {
         tau: 1.171875,
@@ -1392,7 +1392,7 @@ fn regression_neutral_rightmost_time() {
 
 /// A sixfold cluster split by `eps = 1.13e-11`: QPmR on the region took 34.3 s (release).
 #[test]
-#[ignore = "known: qpmr takes over 30 s on a sixfold cluster"]
+#[ignore = "known: qpmr took 34 s (under load), newton and auto 10.3 s (quiet) on a sixfold cluster"]
 fn regression_sixfold_cluster_qpmr_time() {
     let p = ClusterParams {
         tau: 1.0625,
