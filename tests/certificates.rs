@@ -316,7 +316,10 @@ fn a_high_degree_quasi_polynomial_allocates_no_companion_matrices() {
             .args(["--method", method, "--json"])
             .output()
             .expect("dde runs");
-        assert!(out.status.code().is_some_and(|c| c <= 2), "{method}: {out:?}");
+        assert!(
+            out.status.code().is_some_and(|c| c <= 2),
+            "{method}: {out:?}"
+        );
         assert!(start.elapsed().as_secs_f64() < 20.0, "{method}");
     }
     let out = Command::new(env!("CARGO_BIN_EXE_dde"))

@@ -1249,7 +1249,6 @@ fn oracle_roots_solve_their_factor() {
 /// that separates into close roots), and `starts.len() - polished.len()` overflows
 /// (`spectral.rs`, `newton.rs`): a panic with overflow checks on.
 #[test]
-#[ignore = "known: newton finder panics (debug): starts.len() - polished.len() overflows in spectral.rs:105"]
 fn regression_spectral_more_roots_than_starts() {
     let p = ProductParams {
         tau: 0.578125,
@@ -1294,9 +1293,10 @@ fn regression_fivefold_cluster_rightmost_time() {
 /// `(s + 1 - e^{-s} / 4) (1 + 0.90625 e^{-s})^2`: every root has `Re s <= ln 0.90625 < 0` (the
 /// chains of the squared factor lie on that line, the retarded factor's roots left of it), so
 /// the problem is exponentially stable; but the chain bound of `1 + 1.8125 E + 0.8212890625 E^2`
-/// is `0.78` (the strong abscissa: not stable under perturbations of the delays `1, 2`).
+/// is `0.78` on the torus (the strong abscissa: not stable under perturbations of the delays
+/// `1, 2`), while the exact (commensurate) chain bound is `ln 0.90625`: the verdict must not be
+/// "unstable".
 #[test]
-#[ignore = "known: verdict \"unstable\" from the strong abscissa of an exponentially stable neutral problem"]
 fn regression_neutral_commensurate_verdict() {
     let p = NeutralParams {
         tau: 1.0,

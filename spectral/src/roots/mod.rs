@@ -613,11 +613,26 @@ pub fn chain_bound(q: &QuasiPolynomial) -> Option<(f64, bool)> {
     if delays.len() == 2 {
         return Some(((a[1] / a[0]).abs().ln() / (delays[1] - delays[0]), true));
     }
-    let m: Vec<f64> = a[1..].iter().map(|aj| (aj / a[0]).abs()).collect();
     let r: Vec<f64> = delays[1..].iter().map(|t| t - delays[0]).collect();
     if let Some(c) = commensurate_chain_bound(&a, &r) {
         return Some((c, true));
     }
+    torus_chain_bound(q).map(|c| (c, false))
+}
+
+/// The supremum over the torus of phases of the chains' real parts (see [`chain_bound`]): the
+/// root `c` of `sum_{j>=1} |a_j / a_0| e^{-c r_j} = 1`, an upper bound for any delays, and the
+/// line right of which the triangle inequality bounds the roots' moduli (the bound of
+/// [`rightmost::root_modulus_bound`]). `None` unless neutral.
+pub fn torus_chain_bound(q: &QuasiPolynomial) -> Option<f64> {
+    let ade = q.associated_difference_equation()?;
+    let delays = ade.delays();
+    let a: Vec<f64> = ade.coefficients().iter().map(|r| r[0]).collect();
+    if delays.len() < 2 || a[0] == 0.0 {
+        return None;
+    }
+    let m: Vec<f64> = a[1..].iter().map(|aj| (aj / a[0]).abs()).collect();
+    let r: Vec<f64> = delays[1..].iter().map(|t| t - delays[0]).collect();
     let f = |c: f64| {
         m.iter()
             .zip(&r)
@@ -643,7 +658,7 @@ pub fn chain_bound(q: &QuasiPolynomial) -> Option<(f64, bool)> {
             hi = mid;
         }
     }
-    Some((hi + 4.0 * f64::EPSILON * (1.0 + hi.abs()), false))
+    Some(hi + 4.0 * f64::EPSILON * (1.0 + hi.abs()))
 }
 
 /// The chain bound for commensurate delays `r_j = n_j r` (integers `n_j <= 64`, matched to

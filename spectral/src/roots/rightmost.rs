@@ -403,6 +403,21 @@ pub fn rightmost_with_guesses(
                 bound = root_modulus_bound(problem, c);
             }
         }
+        // Commensurate delays: the exact chain bound may lie left of the torus bound, where the
+        // triangle inequality bounds no modulus; count right of the torus bound then (roots
+        // between the two stay unknown, so the abscissa keeps that distance as its error).
+        if !bound.is_finite() {
+            if let Some(t) = super::torus_chain_bound(q) {
+                let ct = t + 0.05 * (1.0 + t.abs());
+                if ct > c {
+                    notes.push(format!(
+                        "no modulus bound right of Re s = {c:e} (commensurate chains): counting right of the torus bound {t:e} instead"
+                    ));
+                    c = ct;
+                    bound = root_modulus_bound(problem, c);
+                }
+            }
+        }
         if !bound.is_finite() {
             return Err(SpectralError::NotApplicable {
                 method: "rightmost".into(),
