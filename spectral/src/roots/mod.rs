@@ -46,7 +46,7 @@ pub mod rightmost;
 pub mod spectral;
 pub mod verify;
 
-pub use argument::{count_roots, ArgumentOptions, RootCount};
+pub use argument::{count_roots, ArgumentOptions, CountError, RootCount};
 pub use auto::{AutoFinder, CostEstimate};
 pub use newton::{newton_on_matrix, NewtonFinder, NewtonOptions};
 pub use qpmr::{Qpmr, QpmrOptions};
@@ -848,46 +848,85 @@ pub(crate) fn assemble(
     options: &ArgumentOptions,
 ) -> Assembled {
     let roots = dedup_roots(roots);
-    match count_roots(q, region, options) {
-        Ok(c) => {
-            let tol = 1e-12 * (1.0 + c.region.size());
-            let kept: Vec<Root> = roots
-                .into_iter()
-                .filter(|r| c.region.contains_with_tolerance(r.value, tol))
-                .collect();
-            let sum: usize = kept.iter().map(|r| r.multiplicity).sum();
-            let mut notes = c.notes;
-            // A root whose error disc crosses the boundary may lie on either side of it: the
-            // count cannot confirm the list then.
-            let straddling = kept.iter().filter(|r| straddles(&c.region, r)).count();
-            if straddling > 0 {
+    let mut target = *region;
+    let mut notes = Vec::new();
+    let mut evaluations = 0;
+    let mut attempt = 0;
+    loop {
+        let c = match count_roots(q, &target, options) {
+            Ok(c) => c,
+            Err(e) => return count_failed(region, roots, e, notes, evaluations),
+        };
+        evaluations += c.evaluations;
+        let tol = 1e-12 * (1.0 + c.region.size());
+        let kept: Vec<Root> = roots
+            .iter()
+            .copied()
+            .filter(|r| c.region.contains_with_tolerance(r.value, tol))
+            .collect();
+        let sum: usize = kept.iter().map(|r| r.multiplicity).sum();
+        notes.extend(c.notes);
+        // A root whose error disc crosses the boundary may lie on either side of it: the count
+        // cannot confirm the list then. Move those edges outward past the discs and count again.
+        let straddling: Vec<Root> = kept
+            .iter()
+            .copied()
+            .filter(|r| straddles(&c.region, r))
+            .collect();
+        if straddling.is_empty() || attempt == 3 {
+            if !straddling.is_empty() {
                 notes.push(format!(
-                    "{straddling} roots lie within their error bound of the boundary of {}: not certified",
+                    "{} roots lie within their error bound of the boundary of {}: not certified",
+                    straddling.len(),
                     c.region
                 ));
             }
-            Assembled {
-                certified: sum == c.count && straddling == 0,
+            return Assembled {
+                certified: sum == c.count && straddling.is_empty(),
                 roots: kept,
                 count: Some(c.count),
                 counted_region: c.region,
                 notes,
-                evaluations: c.evaluations,
-            }
+                evaluations,
+            };
         }
-        Err(e) => {
-            let kept: Vec<Root> = roots
-                .into_iter()
-                .filter(|r| region.contains(r.value))
-                .collect();
-            Assembled {
-                roots: kept,
-                count: None,
-                counted_region: *region,
-                certified: false,
-                notes: vec![format!("argument principle failed: {e}")],
-                evaluations: 0,
-            }
+        let margin = 1e-3 * c.region.size();
+        let mut grown = c.region;
+        for r in &straddling {
+            grown.re_min = grown.re_min.min(r.value.re - r.error - margin);
+            grown.re_max = grown.re_max.max(r.value.re + r.error + margin);
+            grown.im_min = grown.im_min.min(r.value.im - r.error - margin);
+            grown.im_max = grown.im_max.max(r.value.im + r.error + margin);
         }
+        notes.push(format!(
+            "{} root clusters reach across the boundary of {}: counting {grown} instead",
+            straddling.len(),
+            c.region
+        ));
+        target = grown;
+        attempt += 1;
+    }
+}
+
+/// The result when no count was possible.
+fn count_failed(
+    region: &Region,
+    roots: Vec<Root>,
+    e: CountError,
+    mut notes: Vec<String>,
+    evaluations: u64,
+) -> Assembled {
+    notes.push(format!("argument principle failed: {e}"));
+    let kept: Vec<Root> = roots
+        .into_iter()
+        .filter(|r| region.contains(r.value))
+        .collect();
+    Assembled {
+        roots: kept,
+        count: None,
+        counted_region: *region,
+        certified: false,
+        notes,
+        evaluations,
     }
 }

@@ -82,6 +82,86 @@ impl NewtonOutcome {
 /// Newton's method from `guess` on `q` (see the module docs), its end point verified by
 /// [`super::verify`].
 pub fn newton(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) -> NewtonOutcome {
+    let it = iterate(q, guess, options);
+    let Some((s, m)) = it.end else {
+        return NewtonOutcome {
+            roots: Vec::new(),
+            iterations: it.iterations,
+            evaluations: it.evaluations,
+        };
+    };
+    let v = verify_root(q, s, m, options.residual_tolerance);
+    NewtonOutcome {
+        roots: v.roots,
+        iterations: it.iterations,
+        evaluations: it.evaluations + v.evaluations,
+    }
+}
+
+/// Newton's method from every guess, as [`newton`] each, but the iterations run in parallel and
+/// an end point inside the disc of a cluster already verified from an earlier guess reuses that
+/// cluster instead of counting it again (the disc counts are the expensive part at a cluster,
+/// which many seeds reach). The order of `guesses` decides which verification is kept, so the
+/// result does not depend on the thread count.
+pub fn newton_batch(
+    q: &QuasiPolynomial,
+    guesses: &[Complex64],
+    options: &NewtonOptions,
+) -> Vec<NewtonOutcome> {
+    use rayon::prelude::*;
+    let ends: Vec<Iteration> = guesses
+        .par_iter()
+        .map(|&g| iterate(q, g, options))
+        .collect();
+    let mut clusters: Vec<Root> = Vec::new();
+    ends.into_iter()
+        .map(|it| {
+            let Some((s, m)) = it.end else {
+                return NewtonOutcome {
+                    roots: Vec::new(),
+                    iterations: it.iterations,
+                    evaluations: it.evaluations,
+                };
+            };
+            if let Some(c) = clusters
+                .iter()
+                .find(|c| (c.value - s).norm() <= c.error || (c.value.conj() - s).norm() <= c.error)
+            {
+                let root = if (c.value - s).norm() <= c.error {
+                    *c
+                } else {
+                    Root {
+                        value: c.value.conj(),
+                        ..*c
+                    }
+                };
+                return NewtonOutcome {
+                    roots: vec![root],
+                    iterations: it.iterations,
+                    evaluations: it.evaluations,
+                };
+            }
+            let v = verify_root(q, s, m, options.residual_tolerance);
+            clusters.extend(v.roots.iter().filter(|r| r.multiplicity > 1).copied());
+            NewtonOutcome {
+                roots: v.roots,
+                iterations: it.iterations,
+                evaluations: it.evaluations + v.evaluations,
+            }
+        })
+        .collect()
+}
+
+/// Where an iteration ended: the point and the multiplicity estimate (`None` when it did not
+/// converge), and the work done.
+struct Iteration {
+    end: Option<(Complex64, usize)>,
+    iterations: u64,
+    evaluations: u64,
+}
+
+/// The iteration of [`newton`], without the verification of its end point.
+fn iterate(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) -> Iteration {
     let mut evaluations = 0u64;
     let mut iterations = 0u64;
     let mut s = guess;
@@ -146,8 +226,8 @@ pub fn newton(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) ->
     // A multiple root whose iteration stalled just above its tolerance is still verified.
     let nearly = m > 1 && prev_step.is_some_and(|p| p < 1e-3 * (1.0 + s.norm()));
     if !converged && !nearly {
-        return NewtonOutcome {
-            roots: Vec::new(),
+        return Iteration {
+            end: None,
             iterations,
             evaluations,
         };
@@ -160,11 +240,10 @@ pub fn newton(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) ->
         }
         evaluations += 2;
     }
-    let v = verify_root(q, s, m, options.residual_tolerance);
-    NewtonOutcome {
-        roots: v.roots,
+    Iteration {
+        end: Some((s, m)),
         iterations,
-        evaluations: evaluations + v.evaluations,
+        evaluations,
     }
 }
 
@@ -254,8 +333,7 @@ pub(crate) fn polish_all(
 ) -> (Vec<(Complex64, Root)>, Stats) {
     let mut stats = Stats::default();
     let mut out = Vec::with_capacity(guesses.len());
-    for &g in guesses {
-        let o = newton(q, g, options);
+    for (&g, o) in guesses.iter().zip(newton_batch(q, guesses, options)) {
         stats.evaluations += o.evaluations;
         stats.newton_iterations += o.iterations;
         out.extend(o.roots.into_iter().map(|r| (g, r)));

@@ -40,7 +40,7 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 
 use super::eval::GridEvaluator;
-use super::newton::{newton, NewtonOptions};
+use super::newton::{newton_batch, NewtonOptions};
 use super::{
     assemble, chain_bound, check_problem, ArgumentOptions, Problem, Region, Root, RootFinder,
     RootsResult, Stats, StopReason,
@@ -279,6 +279,7 @@ impl RootFinder for Qpmr {
         let whole = self.find_once(problem, region)?;
         if whole.certified
             || whole.count.is_none()
+            || whole.count == Some(whole.multiplicity_sum())
             || whole.stop_reason != StopReason::RefinementLimit
             || self.options.max_splits == 0
         {
@@ -442,8 +443,9 @@ impl Qpmr {
             }
             stats.grid_points += grid.points() as u64;
             let polished: Vec<(Complex64, super::newton::NewtonOutcome)> = seeds
-                .par_iter()
-                .map(|&s| (s, newton(q, s, &opts.newton)))
+                .iter()
+                .copied()
+                .zip(newton_batch(q, &seeds, &opts.newton))
                 .collect();
             let inside_tol = 1e-9 * (1.0 + region.size());
             let mut roots: Vec<Root> = Vec::new();
@@ -473,7 +475,10 @@ impl Qpmr {
             let a = assemble(q, region, roots, &opts.argument);
             let stop_reason = a.stop_reason();
             stats.evaluations += a.evaluations;
-            if a.certified || refinement >= opts.max_refinements || a.count.is_none() {
+            // Counts that agree but do not certify (a cluster's disc across the boundary) are
+            // not helped by a finer grid.
+            let agree = a.count == Some(a.roots.iter().map(|r| r.multiplicity).sum::<usize>());
+            if a.certified || refinement >= opts.max_refinements || a.count.is_none() || agree {
                 let mut notes = notes;
                 notes.extend(a.notes);
                 stats.wall_time_s = start.elapsed().as_secs_f64();
