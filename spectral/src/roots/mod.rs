@@ -27,6 +27,10 @@
 //!   are reported as real.
 //! - Residuals are relative: `|h(s)| / sum_j |p_j(s)| |e^{-s tau_j}|`
 //!   ([`QuasiPolynomial::eval_scale`]).
+//! - Every root carries an error bound [`Root::error`] from [`verify`]: a disc that holds it, or
+//!   for `multiplicity > 1` a cluster of exactly that many roots (its radius the cluster
+//!   radius). A certified result is complete within those discs (docs/accuracy.md, "What
+//!   certified means").
 
 use std::fmt;
 
