@@ -1420,3 +1420,23 @@ fn regression_sixfold_cluster_qpmr_time() {
     };
     regress_time(&cluster_case(&p).unwrap());
 }
+
+/// A neutral problem whose second region lies far up the chains (`Im ~ 210`): QPmR certified
+/// two simple roots 5e-5 apart whose error bounds (1.3e-10) missed the oracle's root by 5e-10,
+/// because the rounding floor left out the phase error of `e^{-s tau}` (`eps |s| tau`).
+#[test]
+fn regression_neutral_far_up_the_chain_error_bound() {
+    let p = NeutralParams {
+        tau: 2.890625,
+        factors: vec![(1.03125, 2.796875), (1.0625, 2.796875)],
+        chain: vec![8, -28],
+        region: (
+            -0.8967054526664798,
+            3.827808080005109,
+            3.214524690998453,
+            11.765924220500095,
+        ),
+        high: 205.32631210635392,
+    };
+    regress_time(&neutral_case(&p).unwrap());
+}

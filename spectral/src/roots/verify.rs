@@ -7,8 +7,9 @@
 //!
 //! # Simple roots
 //! At a point `s` with computed value `h(s)`, evaluation in floating point is wrong by at most
-//! about the *rounding floor* `phi(s) = K eps sum_j |p_j|(|s|) |e^{-s tau_j}|`
-//! ([`rounding_floor`], `K = 4 (deg + terms)`, `eps = 2^-52`), raised for an expansion of
+//! about the *rounding floor* `phi(s) = K eps sum_j |p_j|(|s|) |e^{-s tau_j}| (1 + |s| tau_j)`
+//! ([`rounding_floor`], `K = 4 (deg + terms)`, `eps = 2^-52`; the factor `1 + |s| tau_j` is the
+//! phase error of `e^{-s tau_j}` from rounding `s tau_j`), raised for an expansion of
 //! `det M(s)` to the bound on its coefficients' error
 //! ([`crate::quasi_polynomial::ErrorModel`]), so the exact `|h(s)|` is at most
 //! `|h(s)| + phi(s)`. The Newton-Kantorovich argument to first order puts the root within
@@ -64,7 +65,19 @@ use crate::quasi_polynomial::QuasiPolynomial;
 /// ([`crate::quasi_polynomial::ErrorModel`]).
 pub fn rounding_floor(q: &QuasiPolynomial, s: Complex64) -> f64 {
     let k = 4.0 * (q.degree() + q.num_terms()) as f64;
-    let evaluation = k * f64::EPSILON * q.eval_scale(s);
+    // Each term's size, weighted by 1 + |s| tau_j: the product s tau_j is rounded, so the
+    // phase of e^{-s tau_j} is off by up to eps |s| tau_j (large far up the imaginary axis).
+    let r = s.norm();
+    let weighted: f64 = q
+        .delays()
+        .iter()
+        .zip(q.coefficients())
+        .map(|(&tau, row)| {
+            let p = row.iter().rev().fold(0.0, |acc, c| acc * r + c.abs());
+            p * (-s.re * tau).exp() * (1.0 + r * tau)
+        })
+        .sum();
+    let evaluation = k * f64::EPSILON * weighted;
     match q.error_model() {
         Some(m) => evaluation.max(m.bound(s)),
         None => evaluation,
