@@ -1,4 +1,4 @@
-//! Root finders on the paper's coupled system, the cases that `shared/peers/peer_qpmr.py` and
+//! Root finders on the paper's coupled system, the cases that `benches/peers/peer_qpmr.py` and
 //! `peer_sweep.py` time: classical and extended DR (`alpha = 1`, `l = 2`) at
 //! `wbar = 0.5, 1, 2.67`.
 //!

@@ -1,6 +1,6 @@
 //! The Fig. 3 sweep: 541 points in `wbar in [0.3, 3]` for the classical (l = 2) and the extended
 //! (alpha = 1, l = 2) DR, i.e. 1082 certified rightmost roots, against the numpy/scipy peer
-//! `shared/peers/peer_sweep.py` (Chebyshev collocation N = 40, LAPACK eigenvalues, uncertified).
+//! `benches/peers/peer_sweep.py` (Chebyshev collocation N = 40, LAPACK eigenvalues, uncertified).
 //!
 //! Benchmarks:
 //! - `sweep/points_warm`: the 1082 certified abscissae, chunks warm-started (the default);
@@ -8,7 +8,7 @@
 //! - `sweep/full`: points plus the stable-interval ends (Brent to 1e-10, both methods on both
 //!   sides of every end).
 //!
-//! Run: `cargo bench --bench sweep`, then `cd ../shared/peers && python peer_sweep.py`.
+//! Run: `cargo bench --bench sweep`, then `.venv/bin/python benches/peers/peer_sweep.py` (set-up: benches/peers/README.md).
 
 use std::hint::black_box;
 

@@ -1,4 +1,4 @@
-//! The `dde` command line against the contract of `../shared/design.md` §4.
+//! The `dde` command line against its contract (the subcommands and JSON fields of the README).
 
 use std::process::Command;
 

@@ -1,4 +1,4 @@
-"""JiTCDDE work-precision on the JiTCDDE problem of shared/peers/README.md.
+"""JiTCDDE work-precision on the JiTCDDE problem of benches/peers/README.md.
 
 The paper's coupled system at wbar = 1, extended DR (alpha = 1, branch l = 2), F = 1 N m at
 w = w_n, zero history, [0, 2] s. For each rtol = atol the integration (JiTCDDE's adaptive
@@ -7,9 +7,8 @@ C code (compile time excluded), and the median time and the error at t = 2 are p
 error per component relative to the component's largest value over [0, 2], against the reference
 final state of the README.
 
-Run from the repository root (needs jitcdde and the peers' model.py):
-    ~/peers-venv/bin/python benches/peers/jitcdde_work_precision.py /work/shared/peers \
-        > docs/data/jitcdde_work_precision.csv
+Run from the repository root (needs jitcdde and model.py beside this script):
+    .venv/bin/python benches/peers/jitcdde_work_precision.py > docs/data/jitcdde_work_precision.csv
 """
 import datetime
 import os
@@ -18,7 +17,7 @@ import statistics
 import sys
 import time
 
-PEERS = sys.argv[1] if len(sys.argv) > 1 else "/work/shared/peers"
+PEERS = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, PEERS)
 
 import jitcdde  # noqa: E402
@@ -62,7 +61,7 @@ def main():
     print("# seconds: median of %d integrations after one compile_C (compile time excluded;" % REPS)
     print("#   purge_past/constant_past/adjust_diff before each run, outside the timing).")
     print("# error: max over components of |x(2) - x_ref(2)| / max_[0,2] |x|, x_ref of the README.")
-    print("# command: ~/peers-venv/bin/python benches/peers/jitcdde_work_precision.py %s" % PEERS)
+    print("# command: .venv/bin/python benches/peers/jitcdde_work_precision.py")
     print("# date: %s UTC; machine: %s, %d cores (shared, noisy); python %s; jitcdde %s" % (
         datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M"), platform.machine(),
         os.cpu_count(), platform.python_version(), getattr(jitcdde, "__version__", "unknown")))
