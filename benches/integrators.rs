@@ -1,4 +1,4 @@
-//! Integrators on the JiTCDDE problem of `shared/peers/README.md`: the paper's coupled system at
+//! Integrators on the JiTCDDE problem of `benches/peers/README.md`: the paper's coupled system at
 //! `wbar = 1`, extended DR (`alpha = 1`, `l = 2`), `F = 1 Nm` at `w = w_n`, zero history, `[0, 2]` s.
 //!
 //! Before timing, each method's cheapest setting reaching an error `<= 1e-9` (per component,
@@ -26,7 +26,7 @@ const JA: f64 = 0.009;
 const K1: f64 = 6420.0;
 const B1: f64 = 90.0;
 const J1: f64 = 0.045;
-/// Reference final state (method of steps with DOP853 at rtol 1e-12, shared/peers/README.md).
+/// Reference final state (method of steps with DOP853 at rtol 1e-12, benches/peers/README.md).
 const REFERENCE: [f64; 4] = [
     -5.062190348e-04,
     -5.682253989e-01,

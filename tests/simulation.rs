@@ -1,6 +1,6 @@
 //! Simulation of the paper's coupled system (design.md §2): RK4-Hermite against the method of
 //! steps, the passive absorber against its receptance, and the JiTCDDE reference of
-//! `shared/peers/README.md`.
+//! `benches/peers/README.md`.
 
 use std::f64::consts::PI;
 
@@ -222,7 +222,7 @@ fn passive_absorber_steady_state_equals_receptance() {
 
 #[test]
 fn jitcdde_reference_is_reached() {
-    // shared/peers/README.md: wbar = 1, extended DR, F = 1 Nm, zero history, [0, 2] s; computed
+    // benches/peers/README.md: wbar = 1, extended DR, F = 1 Nm, zero history, [0, 2] s; computed
     // there by the method of steps with DOP853 at rtol 1e-12.
     let reference = [
         -5.062190348e-04,

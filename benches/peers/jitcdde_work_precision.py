@@ -56,7 +56,7 @@ def main():
             x = dde.integrate(2.0)
             times.append(time.perf_counter() - t0)
         rows.append((tol, statistics.median(times), error(x)))
-    print("# JiTCDDE work-precision on the JiTCDDE problem (shared/peers/README.md): coupled system,")
+    print("# JiTCDDE work-precision on the JiTCDDE problem (benches/peers/README.md): coupled system,")
     print("# wbar = 1, extended DR, F = 1 N m, zero history, [0, 2] s; rtol = atol = tol.")
     print("# seconds: median of %d integrations after one compile_C (compile time excluded;" % REPS)
     print("#   purge_past/constant_past/adjust_diff before each run, outside the timing).")

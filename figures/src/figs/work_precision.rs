@@ -1,6 +1,6 @@
 //! Work-precision of the crate's integrators on the JiTCDDE problem, beside JiTCDDE.
 //!
-//! The problem of `shared/peers/README.md`: the paper's coupled system at `wbar = 1`, extended DR
+//! The problem of `benches/peers/README.md`: the paper's coupled system at `wbar = 1`, extended DR
 //! (`alpha = 1`, branch 2), `F = 1 N m` at `w = w_n`, zero history, `[0, 2]` s. The error is the
 //! largest component error of `x(2)` relative to that component's maximum over `[0, 2]`, against
 //! the reference final state of the README. Each setting of each integrator is timed live when
@@ -21,7 +21,7 @@ use crate::FigureError;
 
 /// Repetitions per setting; the median is drawn.
 pub const REPS: usize = 5;
-/// Reference final state (shared/peers/README.md).
+/// Reference final state (benches/peers/README.md).
 pub const REFERENCE: [f64; 4] = [
     -5.062190348e-04,
     -5.682253989e-01,
