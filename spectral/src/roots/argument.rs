@@ -111,77 +111,35 @@ pub fn count_roots(
     region: &Region,
     options: &ArgumentOptions,
 ) -> Result<RootCount, CountError> {
-    let mut r = *region;
-    let mut notes = Vec::new();
-    let mut evaluations = 0u64;
-    let mut moves = 0usize;
-    let size = region.size();
-    let tau_max = q.max_delay();
-    'attempt: loop {
-        let corners = [
-            Complex64::new(r.re_min, r.im_min),
-            Complex64::new(r.re_max, r.im_min),
-            Complex64::new(r.re_max, r.im_max),
-            Complex64::new(r.re_min, r.im_max),
-        ];
-        let mut total = 0.0;
-        for e in 0..4 {
-            let a = corners[e];
-            let b = corners[(e + 1) % 4];
-            let vertical = e % 2 == 1;
-            let len = (b - a).norm();
-            let mut step = len / 8.0;
-            if vertical && tau_max > 0.0 {
-                step = step.min(PI / (4.0 * tau_max));
-            }
-            let budget_left = options.max_samples.saturating_sub(evaluations as usize);
-            match edge_phase(
-                q,
-                a,
-                b,
-                step,
-                size * 1e-9,
-                options,
-                budget_left,
-                &mut evaluations,
-            ) {
-                EdgeOutcome::Phase(p) => total += p,
-                EdgeOutcome::Budget => return Err(CountError::SampleBudget(options.max_samples)),
-                EdgeOutcome::NearRoot => {
-                    if moves >= options.max_edge_moves {
-                        return Err(CountError::EdgeOnRoot(EDGE_NAMES[e].into()));
-                    }
-                    // Only outward: the counted rectangle always contains the one asked for, so a
-                    // root between the old and the new edge is counted (and must be found), never
-                    // silently left out. Each further move is farther.
-                    let d = options.edge_move * size * 10f64.powi((moves / 2) as i32);
-                    match e {
-                        0 => r.im_min -= d,
-                        1 => r.re_max += d,
-                        2 => r.im_max += d,
-                        _ => r.re_min -= d,
-                    }
-                    moves += 1;
-                    notes.push(format!(
-                        "edge moved: a root lies on or near the {} edge; moved it outward by {:.3e}",
-                        EDGE_NAMES[e], d
-                    ));
-                    continue 'attempt;
-                }
-            }
-        }
-        let winding = total / (2.0 * PI);
-        let n = winding.round();
-        if (winding - n).abs() > 0.05 || n < 0.0 {
-            return Err(CountError::NotInteger(winding));
-        }
-        return Ok(RootCount {
-            count: n as usize,
-            region: r,
-            evaluations,
-            notes,
-        });
+    let r = *region;
+    // Edges bottom, right, top, left; each offset moves its edge outward.
+    let moved = |o: &[f64]| Region {
+        re_min: r.re_min - o[3],
+        re_max: r.re_max + o[1],
+        im_min: r.im_min - o[0],
+        im_max: r.im_max + o[2],
+    };
+    let w = wind(q, options, region.size(), &EDGE_NAMES, |o| {
+        let m = moved(o);
+        vec![
+            Complex64::new(m.re_min, m.im_min),
+            Complex64::new(m.re_max, m.im_min),
+            Complex64::new(m.re_max, m.im_max),
+            Complex64::new(m.re_min, m.im_max),
+            Complex64::new(m.re_min, m.im_min),
+        ]
+    })?;
+    let winding = w.phase / (2.0 * PI);
+    let n = winding.round();
+    if (winding - n).abs() > 0.05 || n < 0.0 {
+        return Err(CountError::NotInteger(winding));
     }
+    Ok(RootCount {
+        count: n as usize,
+        region: moved(&w.offsets),
+        evaluations: w.evaluations,
+        notes: w.notes,
+    })
 }
 
 /// The number of roots of `q` (real coefficients) in the closed rectangle
@@ -204,35 +162,82 @@ pub fn count_roots_symmetric(
     im_top: f64,
     options: &ArgumentOptions,
 ) -> Result<RootCount, CountError> {
-    let (mut c, mut right, mut top) = (re_min, re_max, im_top);
-    let size = (right - c).max(top);
+    let size = (re_max - re_min).max(im_top);
     if !size.is_finite()
         || size.is_nan()
         || size <= 0.0
-        || right.partial_cmp(&c) != Some(std::cmp::Ordering::Greater)
-        || top.is_nan()
-        || top <= 0.0
+        || re_max.partial_cmp(&re_min) != Some(std::cmp::Ordering::Greater)
+        || im_top.is_nan()
+        || im_top <= 0.0
     {
         return Err(CountError::NotInteger(f64::NAN));
     }
+    // Edges right, top, left; each offset moves its edge outward.
+    let moved = |o: &[f64]| Region {
+        re_min: re_min - o[2],
+        re_max: re_max + o[0],
+        im_min: -(im_top + o[1]),
+        im_max: im_top + o[1],
+    };
+    let w = wind(q, options, size, &["right", "top", "left"], |o| {
+        let m = moved(o);
+        vec![
+            Complex64::new(m.re_max, 0.0),
+            Complex64::new(m.re_max, m.im_max),
+            Complex64::new(m.re_min, m.im_max),
+            Complex64::new(m.re_min, 0.0),
+        ]
+    })?;
+    let winding = w.phase / PI;
+    let n = winding.round();
+    if (winding - n).abs() > 0.05 || n < 0.0 {
+        return Err(CountError::NotInteger(winding / 2.0));
+    }
+    Ok(RootCount {
+        count: n as usize,
+        region: moved(&w.offsets),
+        evaluations: w.evaluations,
+        notes: w.notes,
+    })
+}
+
+/// The change of argument along a polyline, with its edges moved off roots.
+struct Winding {
+    /// Total change of argument (radians).
+    phase: f64,
+    /// How far each edge was moved outward.
+    offsets: Vec<f64>,
+    evaluations: u64,
+    notes: Vec<String>,
+}
+
+/// The change of argument of `q` along the polyline `path(offsets)` (edge `e` joins points `e`
+/// and `e + 1`; `names[e]` names it). When an edge passes on or near a root it is moved outward
+/// (its offset grows by `edge_move * size`, ten times more every second move) and the whole path
+/// is sampled again (module docs). Only outward: the counted region always contains the one
+/// asked for, so a root between the old and the new edge is counted (and must be found), never
+/// silently left out.
+fn wind(
+    q: &QuasiPolynomial,
+    options: &ArgumentOptions,
+    size: f64,
+    names: &[&str],
+    path: impl Fn(&[f64]) -> Vec<Complex64>,
+) -> Result<Winding, CountError> {
     let tau_max = q.max_delay();
+    let mut offsets = vec![0.0; names.len()];
     let mut notes = Vec::new();
     let mut evaluations = 0u64;
     let mut moves = 0usize;
     'attempt: loop {
-        let corners = [
-            Complex64::new(right, 0.0),
-            Complex64::new(right, top),
-            Complex64::new(c, top),
-            Complex64::new(c, 0.0),
-        ];
+        let points = path(&offsets);
         let mut total = 0.0;
-        for e in 0..3 {
-            let (a, b) = (corners[e], corners[e + 1]);
-            let vertical = e != 1;
+        for (e, w) in points.windows(2).enumerate() {
+            let (a, b) = (w[0], w[1]);
             let len = (b - a).norm();
             let mut step = len / 8.0;
-            if vertical && tau_max > 0.0 {
+            // Along vertical edges e^{-s tau} rotates: sample it finely enough.
+            if a.re == b.re && tau_max > 0.0 {
                 step = step.min(PI / (4.0 * tau_max));
             }
             let budget_left = options.max_samples.saturating_sub(evaluations as usize);
@@ -250,37 +255,22 @@ pub fn count_roots_symmetric(
                 EdgeOutcome::Budget => return Err(CountError::SampleBudget(options.max_samples)),
                 EdgeOutcome::NearRoot => {
                     if moves >= options.max_edge_moves {
-                        return Err(CountError::EdgeOnRoot(["right", "top", "left"][e].into()));
+                        return Err(CountError::EdgeOnRoot(names[e].into()));
                     }
                     let d = options.edge_move * size * 10f64.powi((moves / 2) as i32);
-                    match e {
-                        0 => right += d,
-                        1 => top += d,
-                        _ => c -= d,
-                    }
+                    offsets[e] += d;
                     moves += 1;
                     notes.push(format!(
                         "edge moved: a root lies on or near the {} edge; moved it outward by {:.3e}",
-                        ["right", "top", "left"][e],
-                        d
+                        names[e], d
                     ));
                     continue 'attempt;
                 }
             }
         }
-        let winding = total / PI;
-        let n = winding.round();
-        if (winding - n).abs() > 0.05 || n < 0.0 {
-            return Err(CountError::NotInteger(winding / 2.0));
-        }
-        return Ok(RootCount {
-            count: n as usize,
-            region: Region {
-                re_min: c,
-                re_max: right,
-                im_min: -top,
-                im_max: top,
-            },
+        return Ok(Winding {
+            phase: total,
+            offsets,
             evaluations,
             notes,
         });
