@@ -88,7 +88,10 @@ fn bench(c: &mut Criterion) {
     // The unit of work every method pays: one evaluation of h(s) = det M(s) (with h'(s)).
     let mut g = c.benchmark_group("evaluation");
     let (_, problem) = &cases()[0];
-    let q = problem.quasi_polynomial().clone();
+    let q = problem
+        .quasi_polynomial()
+        .expect("the expansion of a 4-state system")
+        .clone();
     let s0 = Complex64::new(-1.0, 95.0);
     g.bench_function("h", |b| b.iter(|| q.eval(black_box(s0))));
     g.bench_function("h_and_derivative", |b| {

@@ -331,19 +331,22 @@ fn parse_matrix(
     Ok(DMatrix::from_fn(n, n, |i, j| rows[i][j]))
 }
 
+/// Largest `n^2` of a linear system read from a file (a complex `n x n` matrix of this size
+/// takes 256 MB).
+pub const MAX_SYSTEM_ENTRIES: usize = 16_000_000;
+
 fn parse_linear_system(
     raw: RawLinearSystem,
     invalid: &Invalid<'_>,
 ) -> Result<LinearDelaySystem, ProblemError> {
     let a0 = parse_matrix(&raw.a0, "linear_system.a0", None, invalid)?;
     let n = a0.nrows();
-    if n > spectral::linear_system::MAX_EXPANSION_DIM {
+    // Any dimension: systems too large to expand are evaluated by LU. The root finders hold a
+    // few complex n x n matrices per thread; refuse what would not fit in memory.
+    if n.saturating_mul(n) > MAX_SYSTEM_ENTRIES {
         return Err(invalid(
             "linear_system.a0".into(),
-            format!(
-                "a {n} x {n} system is larger than the {m} x {m} whose det M(s) can be expanded exactly",
-                m = spectral::linear_system::MAX_EXPANSION_DIM
-            ),
+            format!("a {n} x {n} system is over the budget of {MAX_SYSTEM_ENTRIES} matrix entries"),
         ));
     }
     let mut delayed = Vec::with_capacity(raw.delayed.len());

@@ -27,7 +27,7 @@ impl RootFinder for LatticeNewton {
     fn find(&self, problem: &Problem, region: &Region) -> Result<RootsResult, SpectralError> {
         region.validate()?;
         let start = Instant::now();
-        let q = problem.quasi_polynomial();
+        let q = problem.characteristic();
         let mut stats = Stats::default();
         let mut roots: Vec<Root> = Vec::new();
         let nx = (region.width() / self.step).ceil() as usize + 1;

@@ -4,12 +4,16 @@
 //!   and its classification as retarded or neutral.
 //! - [`LinearDelaySystem`]: `x'(t) = A0 x(t) + sum_k A_k x(t - tau_k)`, its characteristic matrix
 //!   `M(s)`, `M'(s)`, and the exact expansion of `det M(s)`.
+//! - [`characteristic`]: the [`Characteristic`] trait, what every root finder sees of `h`,
+//!   implemented by the quasi-polynomial and by [`Determinant`] (`det M(s)` by LU, any
+//!   dimension).
 //! - [`roots`]: the [`roots::RootFinder`] trait and its implementations (QPmR, spectral
 //!   collocation with Newton polish, Newton), the argument principle, certified rightmost roots.
 //! - [`lambert_w`]: the complex Lambert W function, every branch (an oracle for scalar DDEs).
 //! - [`collocation`]: Chebyshev collocation of the infinitesimal generator.
 #![warn(missing_docs)]
 
+pub mod characteristic;
 pub mod collocation;
 pub mod error;
 pub mod lambert_w;
@@ -17,6 +21,7 @@ pub mod linear_system;
 pub mod quasi_polynomial;
 pub mod roots;
 
+pub use characteristic::{Characteristic, Determinant};
 pub use error::SpectralError;
 pub use linear_system::{DelayedTerm, LinearDelaySystem};
 pub use num_complex::Complex64;

@@ -281,7 +281,9 @@ fn check_case(case: &Case, counters: &Counters) -> Result<(), TestCaseError> {
         check_rightmost(case, source, counters)?;
     }
     if let Some((sup, exact)) = case.chain {
-        let (c, flag) = chain_bound(case.problem.quasi_polynomial())
+        let (c, flag) = case
+            .problem
+            .chain_bound()
             .ok_or_else(|| TestCaseError::fail("neutral problem without a chain bound"))?;
         prop_assert!(
             c >= sup - 1e-14 * (1.0 + sup.abs()),
@@ -1324,7 +1326,7 @@ fn regression_neutral_commensurate_verdict() {
         "abscissa {} strong {} chain bound {:?}",
         case.abscissa,
         case.strong_abscissa,
-        chain_bound(case.problem.quasi_polynomial())
+        case.problem.chain_bound()
     );
     assert!(case.abscissa < 0.0 && case.strong_abscissa > 0.0);
     let counters = Counters::new();

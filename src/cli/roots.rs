@@ -44,22 +44,31 @@ pub struct AbscissaArgs {
     json: bool,
 }
 
-/// The root finders' problem for a problem file. The checked expansion of `det M(s)` runs
-/// first, so that one over its budget or overflowing is an error naming the section instead of
-/// a panic in `RootProblem::from_system`; a resonator also carries its model's exact zero root
-/// (`CoupledSystem::exact_zero_root`).
+/// The root finders' problem for a problem file. A linear system gets the exact expansion of
+/// `det M(s)` when it fits its budget and `det M(s)` by LU when it is too large (any dimension,
+/// [`RootProblem::from_system_determinant`]); an overflowing coefficient is an error naming the
+/// section; a resonator's expansion is checked first, so that one
+/// overflowing is an error naming `resonator.params`, and it carries its model's exact zero
+/// root (`CoupledSystem::exact_zero_root`).
 pub(crate) fn root_problem(problem: &Problem) -> Result<RootProblem, CliError> {
-    let qp = problem.quasi_polynomial()?;
     Ok(match (&problem.kind, problem.linear_system()) {
-        (_, None) => RootProblem::from_quasi_polynomial(qp),
         (ProblemKind::Resonator(c), Some(system)) => {
+            let qp = problem.quasi_polynomial()?;
             let p = RootProblem::from_system_with_expansion(system, qp);
             match c.exact_zero_root() {
                 Some(reason) => p.with_exact_zero_root(reason),
                 None => p,
             }
         }
-        (_, Some(system)) => RootProblem::from_system_with_expansion(system, qp),
+        (_, Some(system)) => match system.try_characteristic_quasi_polynomial() {
+            Ok(qp) => RootProblem::from_system_with_expansion(system, qp),
+            Err(SpectralError::ExpansionTooLarge { .. }) => {
+                RootProblem::from_system_determinant(system)
+            }
+            // An overflowing coefficient: the error names the section.
+            Err(_) => RootProblem::from_system_with_expansion(system, problem.quasi_polynomial()?),
+        },
+        (_, None) => RootProblem::from_quasi_polynomial(problem.quasi_polynomial()?),
     })
 }
 
@@ -167,7 +176,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
             "certified": result.certified,
             "stop_reason": result.stop_reason.to_string(),
             "chain_bound": result.chain_bound,
-            "chain_bound_exact": spectral::roots::chain_bound(rp.quasi_polynomial()).map(|c| c.1),
+            "chain_bound_exact": rp.characteristic().chain_bound().map(|c| c.1),
             "notes": result.notes,
             "stats": stats_json(&result.stats),
         });
@@ -189,7 +198,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         ),
         format!("stopped    {}", result.stop_reason),
     ];
-    if let Some((c, exact)) = spectral::roots::chain_bound(rp.quasi_polynomial()) {
+    if let Some((c, exact)) = rp.characteristic().chain_bound() {
         out.push(format!(
             "c_D        {} ({}: every neutral root chain has Re s <= c_D)",
             fmt_num(c),

@@ -37,7 +37,7 @@ fn map(variant: Variant, wbar: f64) -> Result<Map, FigureError> {
     let res = Qpmr::default()
         .find(&problem, &region)
         .map_err(|e| err(e.to_string()))?;
-    let q = problem.quasi_polynomial();
+    let q = problem.characteristic();
     let xs: Vec<f64> = (0..NX)
         .map(|i| RE_MIN + (RE_MAX - RE_MIN) * i as f64 / (NX - 1) as f64)
         .collect();

@@ -27,7 +27,7 @@ use std::fmt;
 use num_complex::Complex64;
 
 use super::Region;
-use crate::quasi_polynomial::QuasiPolynomial;
+use crate::characteristic::Characteristic;
 
 /// Options of [`count_roots`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,7 +107,7 @@ enum EdgeOutcome {
 /// [`CountError`] when a root cannot be moved off an edge, the sample budget is exceeded or the
 /// winding is not an integer.
 pub fn count_roots(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     region: &Region,
     options: &ArgumentOptions,
 ) -> Result<RootCount, CountError> {
@@ -156,7 +156,7 @@ pub fn count_roots(
 /// # Errors
 /// As [`count_roots`].
 pub fn count_roots_symmetric(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     re_min: f64,
     re_max: f64,
     im_top: f64,
@@ -218,7 +218,7 @@ struct Winding {
 /// asked for, so a root between the old and the new edge is counted (and must be found), never
 /// silently left out.
 fn wind(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     options: &ArgumentOptions,
     size: f64,
     names: &[&str],
@@ -279,7 +279,7 @@ fn wind(
 
 #[allow(clippy::too_many_arguments)]
 fn edge_phase(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     a: Complex64,
     b: Complex64,
     step: f64,
@@ -302,13 +302,17 @@ fn edge_phase(
     let sample = |t: f64, ev: &mut u64| -> Option<(Complex64, Complex64)> {
         *ev += 1;
         let s = a + dir * t;
-        let (h, dh) = q.eval_with_derivative(s);
-        let scale = q.eval_scale(s);
+        let crate::characteristic::Sample {
+            h,
+            dh,
+            scale,
+            floor,
+        } = q.sample(s);
         // The rounding floor (which for an expansion can exceed the scale) only where h is
         // small relative to its terms: elsewhere it cannot matter.
         if h.norm() <= 1e-13 * scale
             || !h.is_finite()
-            || (h.norm() <= 1e-3 * scale && h.norm() <= 4.0 * super::verify::rounding_floor(q, s))
+            || (h.norm() <= 1e-3 * scale && h.norm() <= 4.0 * floor)
         {
             None
         } else {
@@ -364,7 +368,7 @@ fn edge_phase(
 /// with `|h| <= robust_factor * phi(s)` ([`super::verify::rounding_floor`]), so that the count
 /// cannot be an artefact of rounding.
 pub(crate) fn count_in_disc(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     centre: Complex64,
     radius: f64,
     samples: usize,
@@ -380,8 +384,8 @@ pub(crate) fn count_in_disc(
     let sample = |t: f64, ev: &mut u64| -> Option<(Complex64, f64)> {
         *ev += 1;
         let s = point(t);
-        let (h, dh) = q.eval_with_derivative(s);
-        if !h.is_finite() || h.norm() <= robust_factor * super::verify::rounding_floor(q, s) {
+        let crate::characteristic::Sample { h, dh, floor, .. } = q.sample(s);
+        if !h.is_finite() || h.norm() <= robust_factor * floor {
             return None;
         }
         Some((h, (dh / h).norm() * arc))

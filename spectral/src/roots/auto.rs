@@ -101,7 +101,7 @@ impl CostEstimate {
             };
             p.windows.len() as f64 * (p.size as f64).powi(3) * per * 1e-9
         });
-        let ds = default_grid_step(problem.quasi_polynomial(), region);
+        let ds = default_grid_step(problem.characteristic(), region);
         let qpmr_points = (region.width() / ds + 7.0) * (region.height() / ds + 7.0);
         Self {
             spectral,

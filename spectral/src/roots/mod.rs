@@ -37,19 +37,20 @@ use std::fmt;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
+use crate::characteristic::{Characteristic, Determinant};
 use crate::error::SpectralError;
-use crate::linear_system::{DelayedTerm, LinearDelaySystem};
+use crate::linear_system::{DelayedTerm, LinearDelaySystem, MAX_EXPANSION_DIM};
 use crate::quasi_polynomial::{DelayType, ErrorModel, QuasiPolynomial};
 
 pub mod argument;
 pub mod auto;
-pub(crate) mod eval;
 pub mod newton;
 pub mod qpmr;
 pub mod rightmost;
 pub mod spectral;
 pub mod verify;
 
+pub use crate::characteristic::{chain_bound, torus_chain_bound};
 pub use argument::{count_roots, ArgumentOptions, CountError, RootCount};
 pub use auto::{AutoFinder, CostEstimate};
 pub use newton::{newton_on_matrix, NewtonFinder, NewtonOptions};
@@ -274,11 +275,16 @@ impl RootsResult {
     }
 }
 
-/// A root-finding problem: the characteristic quasi-polynomial and, when available, a linear
-/// delay system with that characteristic function.
+/// A root-finding problem: the characteristic function ([`Characteristic`]) and, when
+/// available, a linear delay system whose characteristic function it is.
+///
+/// The function is the quasi-polynomial for a quasi-polynomial problem. For a system it is the
+/// exact expansion of `det M(s)` when that fits its budget (cheaper to evaluate for small
+/// systems, and shown by `dde show`), and otherwise [`Determinant`], `det M(s)` by LU: any
+/// dimension works.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
-    quasi_polynomial: QuasiPolynomial,
+    function: Function,
     /// The system as given by the user, or `None` for a quasi-polynomial problem.
     given_system: Option<LinearDelaySystem>,
     /// The companion system of a quasi-polynomial problem, built on first use.
@@ -287,29 +293,59 @@ pub struct Problem {
     known_zero_root: Option<String>,
 }
 
+/// The characteristic function a [`Problem`] holds.
+#[derive(Debug, Clone, PartialEq)]
+enum Function {
+    QuasiPolynomial(QuasiPolynomial),
+    Determinant(Determinant),
+}
+
 /// Largest companion system built for a quasi-polynomial problem, in matrix entries summed
 /// over its matrices (8 bytes each): 32 million, 256 MB.
 pub const MAX_COMPANION_ENTRIES: usize = 32_000_000;
 
 impl Problem {
-    /// A problem given by its linear delay system; the quasi-polynomial is the exact expansion
-    /// of `det M(s)`.
-    ///
-    /// # Panics
-    /// When the expansion overflows or exceeds its budget; [`Problem::try_from_system`] returns
-    /// that as an error.
+    /// A problem given by its linear delay system: its characteristic function is the exact
+    /// expansion of `det M(s)` when the system has at most
+    /// [`MAX_EXPANSION_DIM`] states and the expansion fits its budget, and [`Determinant`]
+    /// (`det M(s)` by LU) otherwise.
     pub fn from_system(system: LinearDelaySystem) -> Self {
-        let q = system.characteristic_quasi_polynomial();
-        Self::from_system_with_expansion(system, q)
+        if system.dim() <= MAX_EXPANSION_DIM {
+            if let Ok(q) = system.try_characteristic_quasi_polynomial() {
+                return Self::from_system_with_expansion(system, q);
+            }
+        }
+        Self::from_system_determinant(system)
     }
 
-    /// As [`Problem::from_system`], the expansion's failure an error.
+    /// As [`Problem::from_system`], but an expansion whose coefficients overflow is an error
+    /// (the LU determinant of such a system overflows too) instead of a problem whose
+    /// evaluations are not finite (and whose results then never certify).
     ///
     /// # Errors
-    /// [`SpectralError::ExpansionTooLarge`] or [`SpectralError::ExpansionOverflow`].
+    /// [`SpectralError::ExpansionOverflow`].
     pub fn try_from_system(system: LinearDelaySystem) -> Result<Self, SpectralError> {
-        let q = system.try_characteristic_quasi_polynomial()?;
-        Ok(Self::from_system_with_expansion(system, q))
+        if system.dim() > MAX_EXPANSION_DIM {
+            return Ok(Self::from_system_determinant(system));
+        }
+        match system.try_characteristic_quasi_polynomial() {
+            Ok(q) => Ok(Self::from_system_with_expansion(system, q)),
+            Err(SpectralError::ExpansionTooLarge { .. }) => {
+                Ok(Self::from_system_determinant(system))
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// A problem given by its linear delay system, with `det M(s)` evaluated by LU
+    /// ([`Determinant`]) whatever the dimension: no expansion.
+    pub fn from_system_determinant(system: LinearDelaySystem) -> Self {
+        Self {
+            function: Function::Determinant(Determinant::new(system.clone())),
+            given_system: Some(system),
+            companion: std::sync::OnceLock::new(),
+            known_zero_root: None,
+        }
     }
 
     /// As [`Problem::from_system`], with the expansion of `det M(s)` already computed
@@ -320,7 +356,7 @@ impl Problem {
     ) -> Self {
         let model = expansion_error_model(&system);
         Self {
-            quasi_polynomial: expansion.with_error_model(model),
+            function: Function::QuasiPolynomial(expansion.with_error_model(model)),
             given_system: Some(system),
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
@@ -333,16 +369,29 @@ impl Problem {
     /// one gets none.
     pub fn from_quasi_polynomial(quasi_polynomial: QuasiPolynomial) -> Self {
         Self {
-            quasi_polynomial,
+            function: Function::QuasiPolynomial(quasi_polynomial),
             given_system: None,
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
         }
     }
 
-    /// The characteristic quasi-polynomial.
-    pub fn quasi_polynomial(&self) -> &QuasiPolynomial {
-        &self.quasi_polynomial
+    /// The characteristic function, as the finders see it.
+    pub fn characteristic(&self) -> &dyn Characteristic {
+        match &self.function {
+            Function::QuasiPolynomial(q) => q,
+            Function::Determinant(d) => d,
+        }
+    }
+
+    /// The characteristic quasi-polynomial, when the problem holds one (a quasi-polynomial
+    /// problem, or a system whose expansion fits its budget); `None` for a system evaluated
+    /// by LU ([`Problem::from_system_determinant`]).
+    pub fn quasi_polynomial(&self) -> Option<&QuasiPolynomial> {
+        match &self.function {
+            Function::QuasiPolynomial(q) => Some(q),
+            Function::Determinant(_) => None,
+        }
     }
 
     /// The linear delay system, when there is one (the given one, or the companion system of a
@@ -353,7 +402,7 @@ impl Problem {
         }
         self.companion
             .get_or_init(|| {
-                let q = &self.quasi_polynomial;
+                let q = self.quasi_polynomial()?;
                 let n = q.degree();
                 let entries = n.saturating_mul(n).saturating_mul(q.num_terms());
                 if entries > MAX_COMPANION_ENTRIES {
@@ -365,8 +414,8 @@ impl Problem {
             .as_ref()
     }
 
-    /// True when the problem was given as a linear system (its quasi-polynomial is then an
-    /// expansion computed in floating point, not the user's exact data).
+    /// True when the problem was given as a linear system (its quasi-polynomial, if any, is
+    /// then an expansion computed in floating point, not the user's exact data).
     pub fn is_from_system(&self) -> bool {
         self.given_system.is_some()
     }
@@ -388,13 +437,21 @@ impl Problem {
         }
         match &self.given_system {
             Some(sys) => verify::exact_zero_root(None, Some(sys)),
-            None => verify::exact_zero_root(Some(&self.quasi_polynomial), None),
+            None => verify::exact_zero_root(self.quasi_polynomial(), None),
         }
     }
 
     /// Retarded, neutral or advanced.
     pub fn delay_type(&self) -> DelayType {
-        self.quasi_polynomial.delay_type()
+        self.characteristic().delay_type()
+    }
+
+    /// For a neutral problem, the chain bound `(c_D, exact)` ([`chain_bound`]).
+    pub fn chain_bound(&self) -> Option<(f64, bool)> {
+        if self.characteristic().degree() == 0 {
+            return None;
+        }
+        self.characteristic().chain_bound()
     }
 }
 
@@ -589,131 +646,6 @@ pub fn balanced_system(system: &LinearDelaySystem) -> LinearDelaySystem {
     LinearDelaySystem::new(scale(system.a0()), delayed).expect("a similarity keeps validity")
 }
 
-/// The chain bound `c_D` of a neutral quasi-polynomial, as a rigorous upper bound: returns
-/// `(c, exact)` with every root of the associated difference equation `D(s) = sum_j a_j
-/// e^{-s tau_j}` (`a_j` the coefficients of `s^n`) satisfying `Re s <= c`. Neutral root chains
-/// approach the vertical lines at those real parts, so `c` bounds the real parts of all but
-/// finitely many roots (Hale & Verduyn Lunel 1993, ch. 9; Michiels & Niculescu 2007, ch. 1).
-///
-/// Divide by `a_0 e^{-s tau_0}`: a root needs `1 = |sum_{j>=1} (a_j / a_0) e^{-s r_j}|
-/// <= sum_{j>=1} |a_j / a_0| e^{-Re(s) r_j}` (`r_j = tau_j - tau_0 > 0`), so `Re s <= c`, the
-/// unique real solution of `sum_{j>=1} |a_j / a_0| e^{-c r_j} = 1` (the left side decreases
-/// strictly). This is the supremum of the real parts over the whole torus of phases
-/// `e^{-i omega r_j}`, which is what the chains reach when the delays are rationally
-/// independent, and the *strong* chain bound: the supremum over arbitrarily small perturbations
-/// of the delays (Hale & Verduyn Lunel, "Strong stabilization of neutral functional differential
-/// equations", *IMA J. Math. Control Inform.* 19 (2002) 5-23). With one delayed term it is the
-/// exact `ln|a_1 / a_0| / r_1`, and `exact` is true; with several it is an upper bound, equal to
-/// the supremum for independent delays and possibly above it for commensurate ones, and `exact`
-/// is false. The bisection returns its upper end, so rounding cannot move the bound below the
-/// true value by more than about `1e-15 (1 + |c|)`. `None` unless neutral.
-pub fn chain_bound(q: &QuasiPolynomial) -> Option<(f64, bool)> {
-    let ade = q.associated_difference_equation()?;
-    let delays = ade.delays();
-    let a: Vec<f64> = ade.coefficients().iter().map(|r| r[0]).collect();
-    if delays.len() < 2 || a[0] == 0.0 {
-        return None;
-    }
-    if delays.len() == 2 {
-        return Some(((a[1] / a[0]).abs().ln() / (delays[1] - delays[0]), true));
-    }
-    let r: Vec<f64> = delays[1..].iter().map(|t| t - delays[0]).collect();
-    if let Some(c) = commensurate_chain_bound(&a, &r) {
-        return Some((c, true));
-    }
-    torus_chain_bound(q).map(|c| (c, false))
-}
-
-/// The supremum over the torus of phases of the chains' real parts (see [`chain_bound`]): the
-/// root `c` of `sum_{j>=1} |a_j / a_0| e^{-c r_j} = 1`, an upper bound for any delays, and the
-/// line right of which the triangle inequality bounds the roots' moduli (the bound of
-/// [`rightmost::root_modulus_bound`]). `None` unless neutral.
-pub fn torus_chain_bound(q: &QuasiPolynomial) -> Option<f64> {
-    let ade = q.associated_difference_equation()?;
-    let delays = ade.delays();
-    let a: Vec<f64> = ade.coefficients().iter().map(|r| r[0]).collect();
-    if delays.len() < 2 || a[0] == 0.0 {
-        return None;
-    }
-    let m: Vec<f64> = a[1..].iter().map(|aj| (aj / a[0]).abs()).collect();
-    let r: Vec<f64> = delays[1..].iter().map(|t| t - delays[0]).collect();
-    let f = |c: f64| {
-        m.iter()
-            .zip(&r)
-            .map(|(mj, rj)| mj * (-c * rj).exp())
-            .sum::<f64>()
-            - 1.0
-    };
-    let (mut lo, mut hi) = (-1.0f64, 1.0f64);
-    while f(lo) <= 0.0 && lo > -1e300 {
-        lo *= 2.0;
-    }
-    while f(hi) > 0.0 && hi < 1e300 {
-        hi *= 2.0;
-    }
-    for _ in 0..2000 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        if f(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Some(hi + 4.0 * f64::EPSILON * (1.0 + hi.abs()))
-}
-
-/// The chain bound for commensurate delays `r_j = n_j r` (integers `n_j <= 64`, matched to
-/// `1e-12` relative): with `z = e^{-s r}` the difference equation is the polynomial
-/// `a_0 + sum_j a_j z^{n_j}`, whose roots `z_k` give the chains' real parts `-ln|z_k| / r`
-/// exactly; the largest, plus `1e-9 (1 + |c|)` for the eigenvalue error of the companion
-/// matrix. `None` when the delays are not commensurate in that sense.
-fn commensurate_chain_bound(a: &[f64], r: &[f64]) -> Option<f64> {
-    let r_min = r.iter().copied().fold(f64::INFINITY, f64::min);
-    if r_min.is_nan() || r_min <= 0.0 {
-        return None;
-    }
-    for k in 1..=64u32 {
-        let base = r_min / f64::from(k);
-        let n: Vec<u32> = r.iter().map(|&rj| (rj / base).round() as u32).collect();
-        let fits = r.iter().zip(&n).all(|(&rj, &nj)| {
-            (1..=64).contains(&nj) && (rj - f64::from(nj) * base).abs() <= 1e-12 * rj
-        });
-        if !fits {
-            continue;
-        }
-        let deg = *n.iter().max()? as usize;
-        // p(z) = a_0 + sum_j a_j z^{n_j}, ascending.
-        let mut p = vec![0.0; deg + 1];
-        p[0] = a[0];
-        for (&nj, &aj) in n.iter().zip(&a[1..]) {
-            p[nj as usize] += aj;
-        }
-        if p[deg] == 0.0 {
-            return None;
-        }
-        let companion = DMatrix::from_fn(deg, deg, |i, j| {
-            if i == deg - 1 {
-                -p[j] / p[deg]
-            } else if j == i + 1 {
-                1.0
-            } else {
-                0.0
-            }
-        });
-        let roots = companion.complex_eigenvalues();
-        let c = roots
-            .iter()
-            .filter(|z| z.norm() > 0.0)
-            .map(|z| -z.norm().ln() / base)
-            .fold(f64::NEG_INFINITY, f64::max);
-        return c.is_finite().then(|| c + 1e-9 * (1.0 + c.abs()));
-    }
-    None
-}
-
 /// A root finder: one method of locating the roots of a [`Problem`] in a [`Region`].
 ///
 /// The trait is object safe; [`finder_by_name`] returns any built-in finder as a
@@ -846,7 +778,7 @@ pub(crate) fn straddles(region: &Region, r: &Root) -> bool {
 
 /// Counts roots in `region` and compares with `roots` (which are filtered to the counted region).
 pub(crate) fn assemble(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     region: &Region,
     roots: Vec<Root>,
     options: &ArgumentOptions,

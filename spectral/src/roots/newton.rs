@@ -27,13 +27,12 @@ use std::time::Instant;
 
 use num_complex::Complex64;
 
-use super::eval::derivatives;
 use super::verify::{verify_root, MAX_MULTIPLICITY};
 use super::{
     assemble, check_problem, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult, Stats,
 };
+use crate::characteristic::Characteristic;
 use crate::error::SpectralError;
-use crate::quasi_polynomial::QuasiPolynomial;
 
 /// Options of Newton's method.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,7 +80,7 @@ impl NewtonOutcome {
 
 /// Newton's method from `guess` on `q` (see the module docs), its end point verified by
 /// [`super::verify`].
-pub fn newton(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) -> NewtonOutcome {
+pub fn newton(q: &dyn Characteristic, guess: Complex64, options: &NewtonOptions) -> NewtonOutcome {
     let it = iterate(q, guess, options);
     let Some((s, m)) = it.end else {
         return NewtonOutcome {
@@ -104,7 +103,7 @@ pub fn newton(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) ->
 /// which many seeds reach). The order of `guesses` decides which verification is kept, so the
 /// result does not depend on the thread count.
 pub fn newton_batch(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     guesses: &[Complex64],
     options: &NewtonOptions,
 ) -> Vec<NewtonOutcome> {
@@ -161,7 +160,7 @@ struct Iteration {
 }
 
 /// The iteration of [`newton`], without the verification of its end point.
-fn iterate(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) -> Iteration {
+fn iterate(q: &dyn Characteristic, guess: Complex64, options: &NewtonOptions) -> Iteration {
     let mut evaluations = 0u64;
     let mut iterations = 0u64;
     let mut s = guess;
@@ -174,7 +173,7 @@ fn iterate(q: &QuasiPolynomial, guess: Complex64, options: &NewtonOptions) -> It
     for _ in 0..options.max_iterations {
         iterations += 1;
         evaluations += 1;
-        derivatives(q, s, m, &mut d);
+        q.derivatives(s, m, &mut d);
         let (g, dg) = (d[m - 1], d[m]);
         if g == Complex64::new(0.0, 0.0) {
             converged = true;
@@ -327,7 +326,7 @@ pub fn newton_on_matrix(
 
 /// Newton from each guess; returns the roots (not deduplicated) and the work done.
 pub(crate) fn polish_all(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     guesses: &[Complex64],
     options: &NewtonOptions,
 ) -> (Vec<(Complex64, Root)>, Stats) {
@@ -401,7 +400,7 @@ impl RootFinder for NewtonFinder {
         region.validate()?;
         check_problem(problem, "newton")?;
         let start = Instant::now();
-        let q = problem.quasi_polynomial();
+        let q = problem.characteristic();
         let mut stats = Stats::default();
         let mut notes = Vec::new();
         let mut seeds: Vec<Complex64> = self.guesses.clone();
@@ -475,11 +474,7 @@ impl RootFinder for NewtonFinder {
             certified: a.certified,
             stats,
             notes,
-            chain_bound: if q.degree() > 0 {
-                super::chain_bound(q).map(|c| c.0)
-            } else {
-                None
-            },
+            chain_bound: q.chain_bound().filter(|_| q.degree() > 0).map(|c| c.0),
         })
     }
 }

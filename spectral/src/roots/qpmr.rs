@@ -39,14 +39,13 @@ use std::time::Instant;
 use num_complex::Complex64;
 use rayon::prelude::*;
 
-use super::eval::GridEvaluator;
 use super::newton::{newton_batch, NewtonOptions};
 use super::{
-    assemble, chain_bound, check_problem, ArgumentOptions, Problem, Region, Root, RootFinder,
-    RootsResult, Stats, StopReason,
+    assemble, check_problem, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult,
+    Stats, StopReason,
 };
+use crate::characteristic::Characteristic;
 use crate::error::SpectralError;
-use crate::quasi_polynomial::QuasiPolynomial;
 
 /// Options of [`Qpmr`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,9 +91,9 @@ pub struct Qpmr {
 }
 
 /// The default grid step (module docs).
-pub fn default_grid_step(q: &QuasiPolynomial, region: &Region) -> f64 {
+pub fn default_grid_step(q: &dyn Characteristic, region: &Region) -> f64 {
     let cap = region.width().min(region.height()) / 20.0;
-    let tau = q.max_delay() - q.delays()[0];
+    let tau = q.delay_span();
     if tau > 0.0 {
         (std::f64::consts::PI / (10.0 * tau)).min(cap)
     } else {
@@ -178,7 +177,7 @@ impl Grid {
 
 /// Seeds of one tile: the interpolated points where `Im h` changes sign along `Re h = 0`.
 fn tile_seeds(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     grid: &Grid,
     tile: (usize, usize, usize, usize),
     evaluations: &mut u64,
@@ -188,7 +187,7 @@ fn tile_seeds(
     let ny = k1 - k0 + 1;
     let xs: Vec<f64> = (i0..=i1).map(|i| grid.x0 + i as f64 * grid.ds).collect();
     let ys: Vec<f64> = (k0..=k1).map(|k| grid.y0 + k as f64 * grid.ds).collect();
-    let ev = GridEvaluator::new(q, xs.clone());
+    let ev = q.row_evaluator(&xs);
     let mut re = vec![0.0f64; nx * ny];
     re.par_chunks_mut(nx)
         .zip(ys.par_iter())
@@ -298,7 +297,7 @@ impl Qpmr {
         whole: RootsResult,
     ) -> Result<RootsResult, SpectralError> {
         let start = Instant::now();
-        let q = problem.quasi_polynomial();
+        let q = problem.characteristic();
         let opts = &self.options;
         let first_step = opts
             .grid_step
@@ -396,7 +395,7 @@ impl Qpmr {
         region.validate()?;
         check_problem(problem, "qpmr")?;
         let start = Instant::now();
-        let q = problem.quasi_polynomial();
+        let q = problem.characteristic();
         let opts = &self.options;
         let mut ds = match opts.grid_step {
             Some(d) if d.is_finite() && d > 0.0 => d,
@@ -499,11 +498,7 @@ impl Qpmr {
                     stats,
                     stop_reason,
                     notes,
-                    chain_bound: if q.degree() > 0 {
-                        chain_bound(q).map(|c| c.0)
-                    } else {
-                        None
-                    },
+                    chain_bound: q.chain_bound().filter(|_| q.degree() > 0).map(|c| c.0),
                 });
             }
             notes.push(format!(
@@ -519,7 +514,7 @@ impl Qpmr {
 }
 
 fn finish(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     region: &Region,
     roots: Vec<Root>,
     mut stats: Stats,
@@ -541,10 +536,6 @@ fn finish(
         stats,
         stop_reason: StopReason::BudgetExhausted,
         notes,
-        chain_bound: if q.degree() > 0 {
-            chain_bound(q).map(|c| c.0)
-        } else {
-            None
-        },
+        chain_bound: q.chain_bound().filter(|_| q.degree() > 0).map(|c| c.0),
     }
 }

@@ -48,12 +48,10 @@ use num_complex::Complex64;
 
 use super::argument::count_roots_symmetric;
 use super::newton::{polish_all, NewtonOptions};
-use super::{
-    chain_bound, dedup_roots, ArgumentOptions, Problem, Qpmr, Region, Root, RootFinder, Stats,
-};
+use super::{dedup_roots, ArgumentOptions, Problem, Qpmr, Region, Root, RootFinder, Stats};
 use crate::collocation::generator_eigenvalues;
 use crate::error::SpectralError;
-use crate::quasi_polynomial::{DelayType, QuasiPolynomial};
+use crate::quasi_polynomial::DelayType;
 
 /// Where the first candidates come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -144,8 +142,8 @@ pub fn rightmost(
 /// The bound `R(c)` of the module docs (`+inf` when `d(c) <= 0`, i.e. `c` is not right of a
 /// neutral problem's chain bound).
 pub fn root_modulus_bound(problem: &Problem, c: f64) -> f64 {
-    let q = problem.quasi_polynomial();
-    let mut r = cauchy_bound(q, c);
+    let q = problem.characteristic();
+    let mut r = q.modulus_bound(c);
     if let Some(sys) = problem.system() {
         let (n0, nk) = sys.matrix_norms();
         let b = n0
@@ -156,56 +154,6 @@ pub fn root_modulus_bound(problem: &Problem, c: f64) -> f64 {
         r = r.min(b);
     }
     r
-}
-
-fn cauchy_bound(q: &QuasiPolynomial, c: f64) -> f64 {
-    let n = q.degree();
-    let lead = q.coefficients()[0].get(n).copied().unwrap_or(0.0).abs();
-    if lead == 0.0 {
-        return f64::INFINITY;
-    }
-    let tau0 = q.delays()[0];
-    let mut b = vec![0.0; n];
-    let mut d = 1.0;
-    for (j, (&tau, row)) in q.delays().iter().zip(q.coefficients()).enumerate() {
-        let w = (-c * (tau - tau0)).exp();
-        for (i, &ci) in row.iter().enumerate().take(n) {
-            b[i] += ci.abs() / lead * w;
-        }
-        if j > 0 && row.len() > n {
-            d -= row[n].abs() / lead * w;
-        }
-    }
-    if d.is_nan() || d <= 0.0 || b.iter().any(|x| !x.is_finite()) {
-        return f64::INFINITY;
-    }
-    for bi in b.iter_mut() {
-        *bi /= d;
-    }
-    let f = |r: f64| {
-        let mut acc = 1.0;
-        for &bi in b.iter().rev() {
-            acc = acc * r - bi;
-        }
-        // acc = r^n - sum b_i r^i
-        acc
-    };
-    let mut hi = 1.0 + b.iter().cloned().fold(0.0, f64::max);
-    let sum: f64 = b.iter().sum();
-    hi = hi.min(sum.max(1.0));
-    if f(hi) < 0.0 {
-        hi = 1.0 + b.iter().cloned().fold(0.0, f64::max);
-    }
-    let mut lo = 0.0;
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) >= 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    hi
 }
 
 /// The verdict on exponential stability from a result (module docs): `(stable, why)`.
@@ -302,7 +250,7 @@ pub fn rightmost_with_guesses(
     options: &RightmostOptions,
 ) -> Result<Rightmost, SpectralError> {
     let start = Instant::now();
-    let q = problem.quasi_polynomial();
+    let q = problem.characteristic();
     if problem.delay_type() == DelayType::Advanced {
         return Err(SpectralError::NotApplicable {
             method: "rightmost".into(),
@@ -316,7 +264,7 @@ pub fn rightmost_with_guesses(
             reason: "a degree-0 quasi-polynomial has no roots".into(),
         });
     }
-    let chain = chain_bound(q);
+    let chain = problem.chain_bound();
     // Neutral: the counted line stays right of the chain bound, by a margin that keeps it left
     // of 0 when the bound is negative (so that stability can be decided).
     let c_floor = chain.map(|(c_d, _)| {
@@ -407,7 +355,7 @@ pub fn rightmost_with_guesses(
         // triangle inequality bounds no modulus; count right of the torus bound then (roots
         // between the two stay unknown, so the abscissa keeps that distance as its error).
         if !bound.is_finite() {
-            if let Some(t) = super::torus_chain_bound(q) {
+            if let Some(t) = q.as_quasi_polynomial().and_then(super::torus_chain_bound) {
                 let ct = t + 0.05 * (1.0 + t.abs());
                 if ct > c {
                     notes.push(format!(
@@ -621,7 +569,7 @@ impl MoreCandidates {
         stats: &mut Stats,
         notes: &mut Vec<String>,
     ) -> Result<bool, SpectralError> {
-        let q = problem.quasi_polynomial();
+        let q = problem.characteristic();
         if let Some(sys) = problem.system() {
             if self.next_nodes <= options.max_nodes {
                 let nodes = self.next_nodes;

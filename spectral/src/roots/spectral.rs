@@ -365,7 +365,7 @@ impl SpectralFinder {
                 reason: format!(
                     "the quasi-polynomial has degree {}: its companion system would exceed {} \
                      matrix entries (use qpmr)",
-                    problem.quasi_polynomial().degree(),
+                    problem.characteristic().degree(),
                     super::MAX_COMPANION_ENTRIES
                 ),
             }),
@@ -389,7 +389,7 @@ impl RootFinder for SpectralFinder {
         region.validate()?;
         let system = Self::system(problem)?;
         let start = Instant::now();
-        let q = problem.quasi_polynomial();
+        let q = problem.characteristic();
         let plan = match plan(system, region, &self.options) {
             Ok(plan) => plan,
             Err(e @ SpectralError::Budget { .. }) => {

@@ -55,42 +55,25 @@ use nalgebra::DMatrix;
 use num_complex::Complex64;
 
 use super::argument::count_in_disc;
-use super::eval::derivatives;
 use super::Root;
+use crate::characteristic::Characteristic;
 use crate::linear_system::LinearDelaySystem;
 use crate::quasi_polynomial::QuasiPolynomial;
 
-/// The model of the evaluation error of `q` at `s` (module docs), including the error of its
-/// coefficients when they were computed in floating point
-/// ([`crate::quasi_polynomial::ErrorModel`]).
-pub fn rounding_floor(q: &QuasiPolynomial, s: Complex64) -> f64 {
-    let k = 4.0 * (q.degree() + q.num_terms()) as f64;
-    // Each term's size, weighted by 1 + |s| tau_j: the product s tau_j is rounded, so the
-    // phase of e^{-s tau_j} is off by up to eps |s| tau_j (large far up the imaginary axis).
-    let r = s.norm();
-    let weighted: f64 = q
-        .delays()
-        .iter()
-        .zip(q.coefficients())
-        .map(|(&tau, row)| {
-            let p = row.iter().rev().fold(0.0, |acc, c| acc * r + c.abs());
-            p * (-s.re * tau).exp() * (1.0 + r * tau)
-        })
-        .sum();
-    let evaluation = k * f64::EPSILON * weighted;
-    match q.error_model() {
-        Some(m) => evaluation.max(m.bound(s)),
-        None => evaluation,
-    }
+/// The model of the evaluation error of `q` at `s` ([`Characteristic::rounding_floor`]; for a
+/// quasi-polynomial see the module docs), including the error of its coefficients when they
+/// were computed in floating point ([`crate::quasi_polynomial::ErrorModel`]).
+pub fn rounding_floor(q: &dyn Characteristic, s: Complex64) -> f64 {
+    q.rounding_floor(s)
 }
 
 /// `|h(s)| / sum_j |p_j|(|s|) |e^{-s tau_j}|`, and 0 where `h(s)` is exactly zero (the ratio is
 /// 0/0 at a root at `s = 0` of a quasi-polynomial without constant terms).
-pub fn relative_residual(q: &QuasiPolynomial, h: Complex64, s: Complex64) -> f64 {
+pub fn relative_residual(q: &dyn Characteristic, h: Complex64, s: Complex64) -> f64 {
     if h == Complex64::new(0.0, 0.0) {
         return 0.0;
     }
-    let scale = q.eval_scale(s);
+    let scale = q.scale(s);
     if scale > 0.0 {
         h.norm() / scale
     } else {
@@ -113,9 +96,9 @@ pub struct Verification {
 
 /// The error bound of a simple root at `s` (module docs), or `None` when the second-order test
 /// fails (the point is then a cluster candidate).
-fn simple_bound(q: &QuasiPolynomial, s: Complex64, ev: &mut u64) -> Option<(f64, Complex64)> {
+fn simple_bound(q: &dyn Characteristic, s: Complex64, ev: &mut u64) -> Option<(f64, Complex64)> {
     let mut d = [Complex64::new(0.0, 0.0); 3];
-    derivatives(q, s, 2, &mut d);
+    q.derivatives(s, 2, &mut d);
     *ev += 1;
     let dh = d[1].norm();
     if dh == 0.0 || !dh.is_finite() || !d[0].is_finite() {
@@ -129,7 +112,7 @@ fn simple_bound(q: &QuasiPolynomial, s: Complex64, ev: &mut u64) -> Option<(f64,
 /// (module docs). `residual_tolerance` is the largest relative residual accepted for a simple
 /// root.
 pub fn verify_root(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     s: Complex64,
     m: usize,
     residual_tolerance: f64,
@@ -161,7 +144,7 @@ pub fn verify_root(
 /// A simple root whose bound reaches the real axis: re-centred there and counted, so that a
 /// real root is reported as real (`Im = 0`) and a conjugate pair closer than its bounds as a
 /// cluster of two.
-fn on_axis(q: &QuasiPolynomial, root: Root, ev: &mut u64) -> Root {
+fn on_axis(q: &dyn Characteristic, root: Root, ev: &mut u64) -> Root {
     if root.value.im == 0.0 || root.value.im.abs() > root.error {
         return root;
     }
@@ -187,7 +170,7 @@ fn on_axis(q: &QuasiPolynomial, root: Root, ev: &mut u64) -> Root {
 /// The argument-principle count in `|s - centre| < radius`, only when no sample on the circle
 /// is within `10^3` rounding floors of zero (so that rounding cannot change the winding).
 pub(crate) fn robust_count(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     centre: Complex64,
     radius: f64,
     ev: &mut u64,
@@ -196,7 +179,7 @@ pub(crate) fn robust_count(
 }
 
 fn verify_cluster(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     centre: Complex64,
     m: usize,
     residual_tolerance: f64,
@@ -204,7 +187,7 @@ fn verify_cluster(
 ) -> Vec<Root> {
     let centre = polish_centre(q, centre, m, ev);
     let mut d = [Complex64::new(0.0, 0.0); 17];
-    derivatives(q, centre, m, &mut d);
+    q.derivatives(centre, m, &mut d);
     *ev += 1;
     let fact: f64 = (1..=m).map(|k| k as f64).product();
     let hm = d[m];
@@ -289,7 +272,7 @@ fn verify_cluster(
 /// which converges geometrically for roots well inside), and shrinks the disc about it while
 /// the robust count stays `count` and the new disc lies inside the old one.
 fn tighten(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     centre: Complex64,
     radius: f64,
     count: usize,
@@ -332,7 +315,7 @@ fn tighten(
 
 /// The root for a cluster of `count` roots in the disc of `radius` about `centre`.
 fn cluster_root(
-    q: &QuasiPolynomial,
+    q: &dyn Characteristic,
     centre: Complex64,
     count: usize,
     radius: f64,
@@ -383,12 +366,12 @@ fn cluster_root(
 /// Newton's method on `h^{(m-1)}` from `centre` until its steps stop decreasing: the centre
 /// of an `m`-fold cluster, where that derivative has a simple root. The start is kept if the
 /// iteration wanders off (farther than `1e-3 (1 + |centre|)`).
-fn polish_centre(q: &QuasiPolynomial, centre: Complex64, m: usize, ev: &mut u64) -> Complex64 {
+fn polish_centre(q: &dyn Characteristic, centre: Complex64, m: usize, ev: &mut u64) -> Complex64 {
     let mut d = [Complex64::new(0.0, 0.0); 17];
     let mut s = centre;
     let mut prev = f64::INFINITY;
     for _ in 0..30 {
-        derivatives(q, s, m, &mut d);
+        q.derivatives(s, m, &mut d);
         *ev += 1;
         let (g, dg) = (d[m - 1], d[m]);
         if g == Complex64::new(0.0, 0.0) || dg == Complex64::new(0.0, 0.0) || !dg.is_finite() {
@@ -414,7 +397,7 @@ fn polish_centre(q: &QuasiPolynomial, centre: Complex64, m: usize, ev: &mut u64)
 
 /// Newton's method on `h` alone (no multiplicity detection), to a relative step of `1e-15` or
 /// until the steps stall at the noise level (below `1e-8` relative and no longer halving).
-fn plain_newton(q: &QuasiPolynomial, start: Complex64, ev: &mut u64) -> Option<Complex64> {
+fn plain_newton(q: &dyn Characteristic, start: Complex64, ev: &mut u64) -> Option<Complex64> {
     let mut s = start;
     let mut prev = f64::INFINITY;
     for _ in 0..50 {

@@ -1,15 +1,146 @@
-//! Fast evaluation of quasi-polynomials: derivatives of any order, and whole grid rows.
+//! [`Characteristic`] for a quasi-polynomial `h(s) = sum_j p_j(s) e^{-s tau_j}`: derivatives
+//! of any order, grid rows, the rounding floor, the Cauchy bound on root moduli.
 
 use num_complex::Complex64;
 
-use crate::quasi_polynomial::{exp_neg, QuasiPolynomial};
+use super::{neutral, Characteristic, RowEvaluator, MAX_DERIVATIVE_ORDER};
+use crate::quasi_polynomial::{exp_neg, DelayType, QuasiPolynomial};
+
+impl Characteristic for QuasiPolynomial {
+    fn degree(&self) -> usize {
+        QuasiPolynomial::degree(self)
+    }
+
+    fn delay_span(&self) -> f64 {
+        self.max_delay() - self.delays()[0]
+    }
+
+    fn max_delay(&self) -> f64 {
+        QuasiPolynomial::max_delay(self)
+    }
+
+    fn delay_type(&self) -> DelayType {
+        QuasiPolynomial::delay_type(self)
+    }
+
+    fn derivatives(&self, s: Complex64, order: usize, out: &mut [Complex64]) {
+        debug_assert!(order <= MAX_DERIVATIVE_ORDER);
+        derivatives(self, s, order, out);
+    }
+
+    fn eval(&self, s: Complex64) -> Complex64 {
+        QuasiPolynomial::eval(self, s)
+    }
+
+    fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64) {
+        QuasiPolynomial::eval_with_derivative(self, s)
+    }
+
+    fn scale(&self, s: Complex64) -> f64 {
+        self.eval_scale(s)
+    }
+
+    fn rounding_floor(&self, s: Complex64) -> f64 {
+        expansion_rounding_floor(self, s)
+    }
+
+    fn modulus_bound(&self, c: f64) -> f64 {
+        cauchy_bound(self, c)
+    }
+
+    fn chain_bound(&self) -> Option<(f64, bool)> {
+        neutral::chain_bound(self)
+    }
+
+    fn as_quasi_polynomial(&self) -> Option<&QuasiPolynomial> {
+        Some(self)
+    }
+
+    fn row_evaluator<'a>(&'a self, xs: &[f64]) -> Box<dyn RowEvaluator + 'a> {
+        Box::new(GridEvaluator::new(self, xs.to_vec()))
+    }
+}
+
+/// The rounding floor of a quasi-polynomial (the root verification's module docs,
+/// [`crate::roots::verify`]).
+fn expansion_rounding_floor(q: &QuasiPolynomial, s: Complex64) -> f64 {
+    let k = 4.0 * (q.degree() + q.num_terms()) as f64;
+    // Each term's size, weighted by 1 + |s| tau_j: the product s tau_j is rounded, so the
+    // phase of e^{-s tau_j} is off by up to eps |s| tau_j (large far up the imaginary axis).
+    let r = s.norm();
+    let weighted: f64 = q
+        .delays()
+        .iter()
+        .zip(q.coefficients())
+        .map(|(&tau, row)| {
+            let p = row.iter().rev().fold(0.0, |acc, c| acc * r + c.abs());
+            p * (-s.re * tau).exp() * (1.0 + r * tau)
+        })
+        .sum();
+    let evaluation = k * f64::EPSILON * weighted;
+    match q.error_model() {
+        Some(m) => evaluation.max(m.bound(s)),
+        None => evaluation,
+    }
+}
+
+/// The bound `R(c)` of [`crate::roots::rightmost`]'s module docs from the coefficients.
+fn cauchy_bound(q: &QuasiPolynomial, c: f64) -> f64 {
+    let n = q.degree();
+    let lead = q.coefficients()[0].get(n).copied().unwrap_or(0.0).abs();
+    if lead == 0.0 {
+        return f64::INFINITY;
+    }
+    let tau0 = q.delays()[0];
+    let mut b = vec![0.0; n];
+    let mut d = 1.0;
+    for (j, (&tau, row)) in q.delays().iter().zip(q.coefficients()).enumerate() {
+        let w = (-c * (tau - tau0)).exp();
+        for (i, &ci) in row.iter().enumerate().take(n) {
+            b[i] += ci.abs() / lead * w;
+        }
+        if j > 0 && row.len() > n {
+            d -= row[n].abs() / lead * w;
+        }
+    }
+    if d.is_nan() || d <= 0.0 || b.iter().any(|x| !x.is_finite()) {
+        return f64::INFINITY;
+    }
+    for bi in b.iter_mut() {
+        *bi /= d;
+    }
+    let f = |r: f64| {
+        let mut acc = 1.0;
+        for &bi in b.iter().rev() {
+            acc = acc * r - bi;
+        }
+        // acc = r^n - sum b_i r^i
+        acc
+    };
+    let mut hi = 1.0 + b.iter().cloned().fold(0.0, f64::max);
+    let sum: f64 = b.iter().sum();
+    hi = hi.min(sum.max(1.0));
+    if f(hi) < 0.0 {
+        hi = 1.0 + b.iter().cloned().fold(0.0, f64::max);
+    }
+    let mut lo = 0.0;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) >= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
+}
 
 /// `h(s), h'(s), ..., h^{(order)}(s)` into `out[0..=order]`.
 ///
 /// `d^k/ds^k [p(s) e^{-s tau}] = e^{-s tau} sum_{i<=k} C(k, i) p^{(i)}(s) (-tau)^{k-i}`, with the
 /// `p^{(i)}(s) = i! t_i` from the Taylor coefficients `t_i` of `p` at `s` (repeated synthetic
 /// division).
-pub(crate) fn derivatives(q: &QuasiPolynomial, s: Complex64, order: usize, out: &mut [Complex64]) {
+fn derivatives(q: &QuasiPolynomial, s: Complex64, order: usize, out: &mut [Complex64]) {
     debug_assert!(out.len() > order);
     for o in out.iter_mut().take(order + 1) {
         *o = Complex64::new(0.0, 0.0);
@@ -58,7 +189,7 @@ fn binomial(n: usize, k: usize) -> f64 {
 /// Precomputed data to evaluate `h` on the points `x_i + i y` of one grid row cheaply:
 /// `e^{-(x + i y) tau} = e^{-x tau} e^{-i y tau}` factorises, so a row costs one complex
 /// exponential per delay plus one real exponential per column and delay (shared by all rows).
-pub(crate) struct GridEvaluator<'a> {
+struct GridEvaluator<'a> {
     q: &'a QuasiPolynomial,
     xs: Vec<f64>,
     /// `exp_x[j * nx + i] = e^{-x_i tau_j}`.
@@ -66,7 +197,7 @@ pub(crate) struct GridEvaluator<'a> {
 }
 
 impl<'a> GridEvaluator<'a> {
-    pub(crate) fn new(q: &'a QuasiPolynomial, xs: Vec<f64>) -> Self {
+    fn new(q: &'a QuasiPolynomial, xs: Vec<f64>) -> Self {
         let nx = xs.len();
         let mut exp_x = vec![0.0; q.num_terms() * nx];
         for (j, &tau) in q.delays().iter().enumerate() {
@@ -78,7 +209,7 @@ impl<'a> GridEvaluator<'a> {
     }
 
     /// `Re h(x_i + i y)` for every column `i`, into `out`.
-    pub(crate) fn real_row(&self, y: f64, out: &mut [f64]) {
+    fn real_row(&self, y: f64, out: &mut [f64]) {
         let nx = self.xs.len();
         let phases: Vec<Complex64> = self
             .q
@@ -98,6 +229,12 @@ impl<'a> GridEvaluator<'a> {
             }
             *o = h.re;
         }
+    }
+}
+
+impl RowEvaluator for GridEvaluator<'_> {
+    fn real_row(&self, y: f64, out: &mut [f64]) {
+        GridEvaluator::real_row(self, y, out);
     }
 }
 
