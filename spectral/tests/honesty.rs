@@ -28,7 +28,7 @@ use proptest::test_runner::{
 };
 use spectral::lambert_w::lambert_w;
 use spectral::roots::rightmost::{rightmost_with_guesses, CandidateSource, RightmostOptions};
-use spectral::roots::{chain_bound, finder_by_name, FINDER_NAMES};
+use spectral::roots::{chain_bound, finder_by_name, finder_names};
 use spectral::{Complex64, DelayedTerm, LinearDelaySystem, Problem, QuasiPolynomial, Region};
 
 // ---------------------------------------------------------------------------------------------
@@ -273,7 +273,7 @@ fn cases(default: u32, weight: f64) -> u32 {
 /// Every finder on every region, and both abscissa sources.
 fn check_case(case: &Case, counters: &Counters) -> Result<(), TestCaseError> {
     for region in &case.regions {
-        for name in FINDER_NAMES {
+        for name in finder_names() {
             check_finder(case, name, region, counters)?;
         }
     }
@@ -1284,7 +1284,7 @@ fn regression_spectral_more_roots_than_starts() {
     let case = product_case(&p).unwrap();
     eprintln!("{:?}\n{:?}", case.problem.quasi_polynomial(), case.regions);
     let counters = Counters::new();
-    for name in FINDER_NAMES {
+    for name in finder_names() {
         eprintln!("{name}");
         check_finder(&case, name, &case.regions[0], &counters).unwrap();
     }

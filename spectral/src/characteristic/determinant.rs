@@ -239,7 +239,7 @@ impl Characteristic for Determinant {
         self.factorised(s).floor
     }
 
-    fn sample(&self, s: Complex64) -> Sample {
+    fn sample(&self, s: Complex64, _with_floor: bool) -> Sample {
         let f = self.factorised(s);
         let dh = match f.lu.solve(&self.system.characteristic_matrix_derivative(s)) {
             Some(x) => f.det * x.trace(),
@@ -253,7 +253,7 @@ impl Characteristic for Determinant {
             h: f.det,
             dh,
             scale: f.scale,
-            floor: f.floor,
+            floor: Some(f.floor),
         }
     }
 
@@ -327,11 +327,12 @@ mod tests {
                 );
             }
             // |det M| <= ||M|| ||adj M|| = |det M| cond(M), and the floor is a small multiple.
-            let sample = d.sample(s);
+            let sample = d.sample(s, true);
             assert!(sample.h.norm() <= sample.scale * (1.0 + 1e-12));
             assert!((sample.h - b[0]).norm() <= 1e-12 * b[0].norm());
             assert!((sample.dh - b[1]).norm() <= 1e-12 * b[1].norm());
-            assert!(sample.floor > 0.0 && sample.floor < 1e-12 * sample.scale);
+            let floor = sample.floor.unwrap();
+            assert!(floor > 0.0 && floor < 1e-12 * sample.scale);
         }
         assert!((d.delay_span() - (0.4 + 1.3 + 1.3)).abs() < 1e-15);
         assert!(d.delay_span() >= q.max_delay() - q.delays()[0]);

@@ -111,15 +111,15 @@ pub trait Characteristic: Send + Sync + fmt::Debug {
         (d[0], d[1])
     }
 
-    /// `h(s)`, `h'(s)`, the scale and the rounding floor at `s` in one call (implementations
-    /// that factorise a matrix do it once).
-    fn sample(&self, s: Complex64) -> Sample {
+    /// `h(s)`, `h'(s)`, the scale and, when `with_floor` (or when it costs nothing more), the
+    /// rounding floor at `s`, in one call: implementations that factorise a matrix do it once.
+    fn sample(&self, s: Complex64, with_floor: bool) -> Sample {
         let (h, dh) = self.eval_with_derivative(s);
         Sample {
             h,
             dh,
             scale: self.scale(s),
-            floor: self.rounding_floor(s),
+            floor: with_floor.then(|| self.rounding_floor(s)),
         }
     }
 
@@ -142,8 +142,8 @@ pub struct Sample {
     pub dh: Complex64,
     /// [`Characteristic::scale`].
     pub scale: f64,
-    /// [`Characteristic::rounding_floor`].
-    pub floor: f64,
+    /// [`Characteristic::rounding_floor`], when it was asked for or came for free.
+    pub floor: Option<f64>,
 }
 
 /// `Re h(x_i + i y)` along one grid row ([`Characteristic::row_evaluator`]).

@@ -6,7 +6,7 @@
 //! `b_i(c) = sum_j |c_{j,i} / a| e^{-c (tau_j - tau_0)}` and `d(c) = 1 - sum_{j>=1} |a_j / a|
 //! e^{-c (tau_j - tau_0)}` (`a_j` the coefficients of `s^n` in the delayed terms: none for a
 //! retarded problem, so `d = 1`; for a neutral one `d(c) > 0` exactly when `c` exceeds the chain
-//! bound [`super::chain_bound`]). Hence `|s| <= R(c)`, the positive root of
+//! bound [`crate::roots::chain_bound`]). Hence `|s| <= R(c)`, the positive root of
 //! `d r^n = sum_i b_i r^i` (Cauchy's bound). For a linear system also
 //! `|s| <= ||A0|| + sum_k ||A_k|| e^{-c tau_k}` (from `s v = (A0 + sum_k A_k e^{-s tau_k}) v`);
 //! the smaller of the two is used. So every root with `Re s >= c` lies in the rectangle
@@ -16,12 +16,12 @@
 //! 1. Candidates: Newton from the guesses (when given, e.g. the previous point of a sweep), else
 //!    from the eigenvalues of a small Chebyshev collocation (`N = 6` by default), or from QPmR
 //!    ([`CandidateSource`]); every candidate is verified, with an error bound
-//!    ([`super::verify`]).
+//!    ([`crate::roots::verify`]).
 //! 2. `c` is put left of the rightmost candidate by more than its error bound, in the gap to the
 //!    next candidate (at most `0.1 (1 + |a|)` below it), and never inside another candidate's
 //!    error disc; for a neutral problem never left of the chain bound plus a margin.
 //! 3. The roots in `[c, R] x [-R, R]` are counted by the argument principle along the upper
-//!    half of the boundary ([`super::argument::count_roots_symmetric`]). If the count equals the
+//!    half of the boundary ([`crate::roots::argument::count_roots_symmetric`]). If the count equals the
 //!    candidates there (with multiplicity, conjugates included), no other root lies right of
 //!    `c`: the result is certified. Otherwise more candidates are sought (collocation with `N`
 //!    doubled, up to [`RightmostOptions::max_nodes`], then QPmR on the rectangle if its grid fits
@@ -37,7 +37,7 @@
 //!
 //! # The verdict
 //! [`verdict`] decides `stable` (exponential stability): `Some(false)` when `s = 0` is an exact
-//! root ([`super::verify::exact_zero_root`]), when a verified root has `Re s` above 0 by more than
+//! root ([`crate::roots::exact_zero::exact_zero_root`]), when a verified root has `Re s` above 0 by more than
 //! its error bound, or when an exact chain bound is `>= 0`; `Some(true)` only when certified and
 //! the abscissa plus its error is below 0; `None` (undecided) otherwise, in particular whenever
 //! the abscissa lies within its error bound of 0.
@@ -46,12 +46,16 @@ use std::time::Instant;
 
 use num_complex::Complex64;
 
-use super::argument::count_roots_symmetric;
-use super::newton::{polish_all, NewtonOptions};
-use super::{dedup_roots, ArgumentOptions, Problem, Qpmr, Region, Root, RootFinder, Stats};
 use crate::collocation::generator_eigenvalues;
 use crate::error::SpectralError;
 use crate::quasi_polynomial::DelayType;
+use crate::roots::finder::RootFinder;
+use crate::roots::finders::qpmr::Qpmr;
+use crate::roots::kernels::argument::{count_roots_symmetric, ArgumentOptions};
+use crate::roots::kernels::certify::dedup_roots;
+use crate::roots::kernels::newton::{polish_all, NewtonOptions};
+use crate::roots::problem::Problem;
+use crate::roots::vocabulary::{Region, Root, Stats};
 
 /// Where the first candidates come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -119,7 +123,7 @@ pub struct Rightmost {
     /// Every root located on the way (folded to `Im >= 0`), in or out of the rectangle: the
     /// starting guesses to pass to [`rightmost_with_guesses`] at the next point of a sweep.
     pub located: Vec<Root>,
-    /// For a neutral problem, the chain bound and whether it is exact ([`chain_bound`]).
+    /// For a neutral problem, the chain bound and whether it is exact ([`crate::roots::chain_bound`]).
     pub chain_bound: Option<(f64, bool)>,
     /// Work done.
     pub stats: Stats,
@@ -355,7 +359,10 @@ pub fn rightmost_with_guesses(
         // triangle inequality bounds no modulus; count right of the torus bound then (roots
         // between the two stay unknown, so the abscissa keeps that distance as its error).
         if !bound.is_finite() {
-            if let Some(t) = q.as_quasi_polynomial().and_then(super::torus_chain_bound) {
+            if let Some(t) = q
+                .as_quasi_polynomial()
+                .and_then(crate::characteristic::torus_chain_bound)
+            {
                 let ct = t + 0.05 * (1.0 + t.abs());
                 if ct > c {
                     notes.push(format!(

@@ -7,7 +7,7 @@
 //! on `h^{(m-1)}`, for which the root is simple (equivalent to the modified step
 //! `s <- s - m h / h'` to first order, but it converges quadratically and reaches full accuracy
 //! instead of the `eps^{1/m}` that iterating on `h` allows). The end point is then verified
-//! ([`super::verify`]): a simple root gets a first-order error bound, a suspected multiple root
+//! ([`crate::roots::verify`]): a simple root gets a first-order error bound, a suspected multiple root
 //! is either separated into distinct close roots or confirmed as a cluster by the argument
 //! principle on a disc whose radius becomes its error bound.
 //! A start is accepted only if the iteration converges (relative step below
@@ -15,24 +15,18 @@
 //! `|h| / sum_j |p_j| |e^{-s tau_j}|` is below [`NewtonOptions::residual_tolerance`] (a simple
 //! root), or to a verified cluster.
 //!
-//! For a linear system the finders iterate on `h`, the exact expansion of `det M` (see
-//! [`crate::LinearDelaySystem::characteristic_quasi_polynomial`]), which is cheaper for the small
-//! systems of interest and has the same roots. [`newton_on_matrix`] iterates on `M(s)` itself
-//! instead, with Jacobi's formula `(det M)'/det M = tr(M^{-1} M')`, one LU decomposition per
-//! step and no expansion: an independent check of the expansion, and the way to refine roots of
-//! systems too large to expand. Its residual is `sigma_min(M(s))` relative to the size of the
+//! The iteration sees only the characteristic function ([`crate::Characteristic`]): for a linear
+//! system that is the exact expansion of `det M` when it is small enough (cheaper to evaluate),
+//! and `det M(s)` by LU otherwise ([`crate::Determinant`]). [`newton_on_matrix`] iterates on
+//! `M(s)` directly, with Jacobi's formula `(det M)'/det M = tr(M^{-1} M')` and no multiplicity
+//! detection: an independent check. Its residual is `sigma_min(M(s))` relative to the size of the
 //! terms of `M(s)`.
-
-use std::time::Instant;
 
 use num_complex::Complex64;
 
 use super::verify::{verify_root, MAX_MULTIPLICITY};
-use super::{
-    assemble, check_problem, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult, Stats,
-};
 use crate::characteristic::Characteristic;
-use crate::error::SpectralError;
+use crate::roots::vocabulary::{Root, Stats};
 
 /// Options of Newton's method.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,7 +55,7 @@ impl Default for NewtonOptions {
 /// The outcome of one Newton start.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NewtonOutcome {
-    /// The verified roots the iteration led to ([`super::verify`]): none when it did not
+    /// The verified roots the iteration led to ([`crate::roots::verify`]): none when it did not
     /// converge to a root, one usually, several when a suspected multiple root separated into
     /// distinct close roots.
     pub roots: Vec<Root>,
@@ -79,7 +73,7 @@ impl NewtonOutcome {
 }
 
 /// Newton's method from `guess` on `q` (see the module docs), its end point verified by
-/// [`super::verify`].
+/// [`crate::roots::verify`].
 pub fn newton(q: &dyn Characteristic, guess: Complex64, options: &NewtonOptions) -> NewtonOutcome {
     let it = iterate(q, guess, options);
     let Some((s, m)) = it.end else {
@@ -338,143 +332,4 @@ pub(crate) fn polish_all(
         out.extend(o.roots.into_iter().map(|r| (g, r)));
     }
     (out, stats)
-}
-
-/// Newton's method as a finder: from the user's guesses and/or from the roots of another finder
-/// (the seed finder), each start polished, the converged ones in the region kept, counted by the
-/// argument principle.
-///
-/// With no guesses and no seed finder, the seeds are the eigenvalues of a small collocation
-/// (spectral finder with at most 20 nodes, no certification loop) when the problem has a
-/// system, otherwise a QPmR pass on a grid twice as coarse as the default; if those do not
-/// certify, the roots of [`super::AutoFinder`] are added as seeds.
-#[derive(Default)]
-pub struct NewtonFinder {
-    /// Starting points.
-    pub guesses: Vec<Complex64>,
-    /// A finder whose roots are refined (and used as starting points).
-    pub seed_finder: Option<Box<dyn RootFinder>>,
-    /// Newton options.
-    pub options: NewtonOptions,
-    /// Argument-principle options.
-    pub argument: ArgumentOptions,
-}
-
-impl std::fmt::Debug for NewtonFinder {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("NewtonFinder")
-            .field("guesses", &self.guesses)
-            .field(
-                "seed_finder",
-                &self.seed_finder.as_ref().map(|s| s.name().to_string()),
-            )
-            .field("options", &self.options)
-            .finish()
-    }
-}
-
-impl NewtonFinder {
-    /// A Newton finder from the given starting points only.
-    pub fn from_guesses(guesses: Vec<Complex64>) -> Self {
-        Self {
-            guesses,
-            ..Self::default()
-        }
-    }
-
-    /// A wrapper refining the roots of `inner`.
-    pub fn refining(inner: Box<dyn RootFinder>) -> Self {
-        Self {
-            seed_finder: Some(inner),
-            ..Self::default()
-        }
-    }
-}
-
-impl RootFinder for NewtonFinder {
-    fn name(&self) -> &str {
-        "newton"
-    }
-
-    fn find(&self, problem: &Problem, region: &Region) -> Result<RootsResult, SpectralError> {
-        region.validate()?;
-        check_problem(problem, "newton")?;
-        let start = Instant::now();
-        let q = problem.characteristic();
-        let mut stats = Stats::default();
-        let mut notes = Vec::new();
-        let mut seeds: Vec<Complex64> = self.guesses.clone();
-        if let Some(inner) = &self.seed_finder {
-            let r = inner.find(problem, region)?;
-            stats.absorb(&r.stats);
-            notes.push(format!(
-                "seeds: {} roots from {}",
-                r.roots.len(),
-                inner.name()
-            ));
-            seeds.extend(r.roots.iter().map(|r| r.value));
-        } else if self.guesses.is_empty() {
-            let r = if problem.system().is_some() {
-                let mut sf = super::SpectralFinder::default();
-                sf.options.certify_retries = 0;
-                if let Some(sys) = problem.system() {
-                    sf.options.nodes = Some(
-                        crate::collocation::default_nodes(sys, Some(region.collocation_hint()))
-                            .min(20),
-                    );
-                }
-                sf.find(problem, region)?
-            } else {
-                let mut qf = super::Qpmr::default();
-                qf.options.grid_step = Some(2.0 * super::qpmr::default_grid_step(q, region));
-                qf.options.max_refinements = 0;
-                qf.find(problem, region)?
-            };
-            stats.absorb(&r.stats);
-            notes.push(format!(
-                "seeds: {} roots from a coarse {}",
-                r.roots.len(),
-                r.method
-            ));
-            seeds.extend(r.roots.iter().map(|r| r.value));
-        }
-        let (polished, s) = polish_all(q, &seeds, &self.options);
-        stats.absorb(&s);
-        let dropped = seeds.len().saturating_sub(polished.len());
-        if dropped > 0 {
-            notes.push(format!("{dropped} starts did not converge"));
-        }
-        let mut roots: Vec<Root> = polished.into_iter().map(|(_, r)| r).collect();
-        let mut a = assemble(q, region, roots.clone(), &self.argument);
-        if !a.certified && self.guesses.is_empty() && self.seed_finder.is_none() {
-            // The coarse seeds missed roots: take the seeds of the full automatic finder.
-            let r = super::AutoFinder.find(problem, region)?;
-            stats.absorb(&r.stats);
-            notes.push(format!(
-                "coarse seeds not certified; added {} seeds from auto",
-                r.roots.len()
-            ));
-            let more: Vec<Complex64> = r.roots.iter().map(|r| r.value).collect();
-            let (p, s) = polish_all(q, &more, &self.options);
-            stats.absorb(&s);
-            roots.extend(p.into_iter().map(|(_, r)| r));
-            a = assemble(q, region, roots, &self.argument);
-        }
-        stats.evaluations += a.evaluations;
-        let stop_reason = a.stop_reason();
-        notes.extend(a.notes);
-        stats.wall_time_s = start.elapsed().as_secs_f64();
-        Ok(RootsResult {
-            method: "newton".into(),
-            region: *region,
-            counted_region: a.counted_region,
-            stop_reason,
-            roots: a.roots,
-            count: a.count,
-            certified: a.certified,
-            stats,
-            notes,
-            chain_bound: q.chain_bound().filter(|_| q.degree() > 0).map(|c| c.0),
-        })
-    }
 }

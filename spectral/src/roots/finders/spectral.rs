@@ -8,7 +8,7 @@
 //! discretisation approximate no root at all (spurious eigenvalues, typical for large delays).
 //!
 //! Here every eigenvalue within a margin of the region is used as a start for Newton's method
-//! on `h` ([`super::newton`]); only starts that converge with a small residual to a point in the
+//! on `h` ([`crate::roots::newton`]); only starts that converge with a small residual to a point in the
 //! region are kept, so spurious eigenvalues are dropped (a spurious eigenvalue from which Newton
 //! happens to reach a true root only duplicates that root, and duplicates are merged). The
 //! roots are then counted by the argument principle; when the count exceeds what was found and
@@ -51,23 +51,25 @@
 //!   about 0.2 off whatever `N`. QPmR certifies all 202 in 0.2-0.3 s.
 //!
 //! A retarded quasi-polynomial given without a system gets its companion-form system
-//! ([`super::companion_system`]); a neutral problem is [`SpectralError::NotApplicable`].
+//! ([`crate::roots::companion_system`]); a neutral problem is [`SpectralError::NotApplicable`].
 
 use std::time::Instant;
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
-use super::newton::{polish_all, NewtonOptions};
-use super::{
-    assemble, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult, Stats, StopReason,
-};
 use crate::collocation::{
     default_nodes, nodes_for, shifted_generator_eigenvalues, MAX_GENERATOR_ROWS, MIN_DEFAULT_NODES,
 };
 use crate::error::SpectralError;
 use crate::linear_system::{DelayedTerm, LinearDelaySystem};
 use crate::quasi_polynomial::DelayType;
+use crate::roots::finder::RootFinder;
+use crate::roots::kernels::argument::ArgumentOptions;
+use crate::roots::kernels::certify::certify;
+use crate::roots::kernels::newton::{polish_all, NewtonOptions};
+use crate::roots::problem::Problem;
+use crate::roots::vocabulary::{Region, Root, RootsResult, Stats, StopReason};
 
 /// Options of [`SpectralFinder`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,7 +85,7 @@ pub struct SpectralOptions {
     /// Largest dimension `n (N + 1)` of one collocation eigenproblem. Beyond it the region is
     /// split into windows, and when no split fits the finder gives up (module docs). The
     /// default, 640, is a real eigenproblem of 0.2-0.4 s or a complex one of 0.55-0.7 s on the
-    /// project's machine (see [`super::auto`]).
+    /// project's machine (see [`crate::roots::auto`]).
     pub max_eigenproblem_size: usize,
     /// Most windows a region may be split into.
     pub max_windows: usize,
@@ -366,7 +368,7 @@ impl SpectralFinder {
                     "the quasi-polynomial has degree {}: its companion system would exceed {} \
                      matrix entries (use qpmr)",
                     problem.characteristic().degree(),
-                    super::MAX_COMPANION_ENTRIES
+                    crate::roots::problem::MAX_COMPANION_ENTRIES
                 ),
             }),
             (t, _) => Err(SpectralError::NotApplicable {
@@ -394,7 +396,7 @@ impl RootFinder for SpectralFinder {
             Ok(plan) => plan,
             Err(e @ SpectralError::Budget { .. }) => {
                 // Give up honestly: no roots, but the count, so the result says what is missing.
-                let a = assemble(q, region, Vec::new(), &self.options.argument);
+                let a = certify(q, region, Vec::new(), &self.options.argument);
                 let mut notes = vec![e.to_string()];
                 notes.extend(a.notes);
                 if !a.certified {
@@ -462,7 +464,7 @@ impl RootFinder for SpectralFinder {
             stats.absorb(&s);
             let unconverged = starts.len().saturating_sub(polished.len());
             let roots: Vec<Root> = polished.into_iter().map(|(_, r)| r).collect();
-            let a = assemble(q, region, roots, &self.options.argument);
+            let a = certify(q, region, roots, &self.options.argument);
             let mut stop_reason = a.stop_reason();
             stats.evaluations += a.evaluations;
             let found: usize = a.roots.iter().map(|r| r.multiplicity).sum();

@@ -26,8 +26,8 @@ use std::fmt;
 
 use num_complex::Complex64;
 
-use super::Region;
 use crate::characteristic::Characteristic;
+use crate::roots::vocabulary::Region;
 
 /// Options of [`count_roots`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -307,12 +307,13 @@ fn edge_phase(
             dh,
             scale,
             floor,
-        } = q.sample(s);
+        } = q.sample(s, false);
         // The rounding floor (which for an expansion can exceed the scale) only where h is
         // small relative to its terms: elsewhere it cannot matter.
         if h.norm() <= 1e-13 * scale
             || !h.is_finite()
-            || (h.norm() <= 1e-3 * scale && h.norm() <= 4.0 * floor)
+            || (h.norm() <= 1e-3 * scale
+                && h.norm() <= 4.0 * floor.unwrap_or_else(|| q.rounding_floor(s)))
         {
             None
         } else {
@@ -365,7 +366,7 @@ fn edge_phase(
 /// The number of roots of `q` inside the circle `|s - centre| = radius`, from `samples` equally
 /// spaced points, refined as in [`count_roots`] (phase steps above `pi/4`, or `|h'/h| |ds| > 1`
 /// at an end, are bisected). `None` when the circle passes through or too near a root: a sample
-/// with `|h| <= robust_factor * phi(s)` ([`super::verify::rounding_floor`]), so that the count
+/// with `|h| <= robust_factor * phi(s)` ([`crate::roots::verify::rounding_floor`]), so that the count
 /// cannot be an artefact of rounding.
 pub(crate) fn count_in_disc(
     q: &dyn Characteristic,
@@ -384,7 +385,8 @@ pub(crate) fn count_in_disc(
     let sample = |t: f64, ev: &mut u64| -> Option<(Complex64, f64)> {
         *ev += 1;
         let s = point(t);
-        let crate::characteristic::Sample { h, dh, floor, .. } = q.sample(s);
+        let crate::characteristic::Sample { h, dh, floor, .. } = q.sample(s, true);
+        let floor = floor.unwrap_or_else(|| q.rounding_floor(s));
         if !h.is_finite() || h.norm() <= robust_factor * floor {
             return None;
         }

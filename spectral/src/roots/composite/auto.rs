@@ -2,22 +2,22 @@
 //!
 //! Both methods certify by the same argument-principle count; what differs is their cost.
 //!
-//! - **Spectral** ([`super::spectral`]) solves dense eigenproblems of dimension `n (N + 1)`,
+//! - **Spectral** ([`crate::roots::spectral`]) solves dense eigenproblems of dimension `n (N + 1)`,
 //!   `N` growing with `|s| tau_max` over the region
 //!   ([`crate::collocation::default_nodes`]); a tall region or a long delay is split into
-//!   shifted windows ([`super::spectral::plan`]). Its cost is estimated as
+//!   shifted windows ([`crate::roots::spectral::plan`]). Its cost is estimated as
 //!   `windows * size^3 * c_eig`, with `c_eig` [`EIG_REAL_NS`] for one unshifted (real) window
 //!   and [`EIG_COMPLEX_NS`] for shifted (complex) ones.
-//! - **QPmR** ([`super::qpmr`]) evaluates `h` on a grid of step
-//!   [`super::qpmr::default_grid_step`] over the region plus a margin of three steps; its cost
+//! - **QPmR** ([`crate::roots::qpmr`]) evaluates `h` on a grid of step
+//!   [`crate::roots::qpmr::default_grid_step`] over the region plus a margin of three steps; its cost
 //!   is estimated as `grid points * c_grid`, [`QPMR_NS_PER_POINT`] (the whole run, Newton polish
 //!   and argument principle included, per point of the first grid).
 //!
 //! `auto` uses spectral for a retarded problem with a system when its plan fits the default
-//! spectral budget ([`super::SpectralOptions::max_work`]) and its estimate is below
+//! spectral budget ([`crate::roots::SpectralOptions::max_work`]) and its estimate is below
 //! [`SPECTRAL_AFFORDABLE_S`] or below QPmR's; QPmR otherwise (and for neutral problems, and
 //! when the spectral result does not certify). The choice and both estimates are the first
-//! entry of [`super::RootsResult::notes`], e.g. on the 8-delay benchmark of Vyhlidal & Zitek
+//! entry of [`crate::roots::RootsResult::notes`], e.g. on the 8-delay benchmark of Vyhlidal & Zitek
 //! (2009) over `[-4.5, 2.5] x [0, 50]`:
 //!
 //! ```text
@@ -47,10 +47,12 @@
 
 use std::time::Instant;
 
-use super::qpmr::default_grid_step;
-use super::spectral::{plan, SpectralPlan};
-use super::{Problem, Qpmr, Region, RootFinder, RootsResult, SpectralFinder, SpectralOptions};
 use crate::error::SpectralError;
+use crate::roots::finder::RootFinder;
+use crate::roots::finders::qpmr::{default_grid_step, Qpmr};
+use crate::roots::finders::spectral::{plan, SpectralFinder, SpectralOptions, SpectralPlan};
+use crate::roots::problem::Problem;
+use crate::roots::vocabulary::{Region, RootsResult};
 
 /// Nanoseconds per `size^3` of a real collocation eigenproblem (module docs).
 pub const EIG_REAL_NS: f64 = 1.2;
@@ -66,7 +68,7 @@ pub const SPECTRAL_AFFORDABLE_S: f64 = 0.05;
 pub struct CostEstimate {
     /// The spectral plan without a work limit, or why spectral does not apply or gives up.
     pub spectral: Result<SpectralPlan, SpectralError>,
-    /// True when that plan is within the default [`super::SpectralOptions::max_work`] (so
+    /// True when that plan is within the default [`crate::roots::SpectralOptions::max_work`] (so
     /// that [`SpectralFinder::default`] runs it).
     pub spectral_within_budget: bool,
     /// Estimated spectral time in seconds (`None` when it does not apply).

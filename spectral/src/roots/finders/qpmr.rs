@@ -12,7 +12,7 @@
 //!    edge where `Re h` changes sign, located by linear interpolation; saddle cells resolved by
 //!    the centre value). `Im h` is evaluated exactly at the crossings; where it changes sign along
 //!    a segment, the interpolated point is a seed.
-//! 3. Each seed is polished by Newton's method ([`super::newton`]); a result that moved more than
+//! 3. Each seed is polished by Newton's method ([`crate::roots::newton`]); a result that moved more than
 //!    [`QpmrOptions::max_seed_move`] grid steps from its seed, or left the region, is dropped;
 //!    duplicates are merged.
 //! 4. The roots are compared with the argument-principle count. On a mismatch the grid step is
@@ -32,20 +32,21 @@
 //! grid, and ends the refinement (uncertified, [`StopReason::BudgetExhausted`]) later.
 //!
 //! Neutral quasi-polynomials are handled alike; the result carries the chain bound `c_D`
-//! ([`super::chain_bound`]).
+//! ([`crate::roots::chain_bound`]).
 
 use std::time::Instant;
 
 use num_complex::Complex64;
 use rayon::prelude::*;
 
-use super::newton::{newton_batch, NewtonOptions};
-use super::{
-    assemble, check_problem, ArgumentOptions, Problem, Region, Root, RootFinder, RootsResult,
-    Stats, StopReason,
-};
 use crate::characteristic::Characteristic;
 use crate::error::SpectralError;
+use crate::roots::finder::RootFinder;
+use crate::roots::kernels::argument::ArgumentOptions;
+use crate::roots::kernels::certify::{certify, check_problem};
+use crate::roots::kernels::newton::{newton_batch, NewtonOptions};
+use crate::roots::problem::Problem;
+use crate::roots::vocabulary::{Region, Root, RootsResult, Stats, StopReason};
 
 /// Options of [`Qpmr`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -364,7 +365,7 @@ impl Qpmr {
             }
             roots.extend(r.roots);
         }
-        let a = assemble(q, region, roots, &opts.argument);
+        let a = certify(q, region, roots, &opts.argument);
         let stop_reason = a.stop_reason();
         stats.evaluations += a.evaluations;
         notes.extend(a.notes);
@@ -441,7 +442,7 @@ impl Qpmr {
                 stats.evaluations += e;
             }
             stats.grid_points += grid.points() as u64;
-            let polished: Vec<(Complex64, super::newton::NewtonOutcome)> = seeds
+            let polished: Vec<(Complex64, crate::roots::kernels::newton::NewtonOutcome)> = seeds
                 .iter()
                 .copied()
                 .zip(newton_batch(q, &seeds, &opts.newton))
@@ -471,7 +472,7 @@ impl Qpmr {
                     opts.max_seed_move
                 ));
             }
-            let a = assemble(q, region, roots, &opts.argument);
+            let a = certify(q, region, roots, &opts.argument);
             let stop_reason = a.stop_reason();
             stats.evaluations += a.evaluations;
             // Counts that agree but do not certify (a cluster's disc across the boundary) are
@@ -522,7 +523,7 @@ fn finish(
     start: Instant,
     opts: &QpmrOptions,
 ) -> RootsResult {
-    let a = assemble(q, region, roots, &opts.argument);
+    let a = certify(q, region, roots, &opts.argument);
     stats.evaluations += a.evaluations;
     notes.extend(a.notes);
     stats.wall_time_s = start.elapsed().as_secs_f64();

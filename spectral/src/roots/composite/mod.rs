@@ -1,0 +1,9 @@
+//! Composites: finders built from other finders.
+//!
+//! - [`refine`]: Newton's method from guesses or from another finder's roots;
+//! - [`auto`]: spectral or QPmR by a cost estimate;
+//! - [`rightmost`]: the certified rightmost root (spectral abscissa).
+
+pub mod auto;
+pub mod refine;
+pub mod rightmost;

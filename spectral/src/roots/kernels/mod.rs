@@ -1,0 +1,11 @@
+//! Kernels: the computations every finder shares, on a [`crate::Characteristic`] alone.
+//!
+//! - [`argument`]: the argument principle on rectangles, half-rectangles and discs;
+//! - [`newton`]: Newton's method with multiplicity detection;
+//! - [`verify`]: error bounds of roots and clusters;
+//! - [`certify`]: the shared tail (deduplicate, count, compare).
+
+pub mod argument;
+pub mod certify;
+pub mod newton;
+pub mod verify;
