@@ -54,7 +54,7 @@ pub use crate::characteristic::{chain_bound, torus_chain_bound};
 pub use composite::{auto, refine::NewtonFinder, rightmost};
 pub use finder::RootFinder;
 pub use finders::{qpmr, spectral};
-pub use kernels::certify::{certify, Certified};
+pub use kernels::certify::{certify, check_problem, Certified};
 pub use kernels::{argument, newton, verify};
 pub use problem::{balanced_system, companion_system, Problem, MAX_COMPANION_ENTRIES};
 pub use registry::{finder_by_name, finder_names, registry, FinderEntry};
