@@ -156,6 +156,12 @@ pub enum IntegratorError {
         /// Why.
         reason: String,
     },
+    /// A system given by its matrices is malformed (wrong size, non-finite entry).
+    #[error("invalid system: {reason}")]
+    InvalidSystem {
+        /// What is wrong.
+        reason: String,
+    },
     /// `integrator_by_name` got an unknown name.
     #[error("unknown integrator `{name}` (known: {known})")]
     UnknownIntegrator {

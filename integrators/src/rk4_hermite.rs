@@ -37,7 +37,7 @@
 //!
 //! # Delays shorter than the step
 //! If `tau_k < h` the stages need `x` inside the current step. With
-//! [`IntegratorOptions::iterate_short_delays`] the step is iterated to a fixed point: the Hermite
+//! [`Rk4Options::iterate_short_delays`] the step is iterated to a fixed point: the Hermite
 //! interpolant on `[t_n, t_{n+1}]` is first predicted by extrapolating the previous step's
 //! interpolant, then the step and `x'_{n+1}` are recomputed from the current interpolant until
 //! the change is below `1e-13` relative (at most `max_iterations`). The converged scheme is an
@@ -47,8 +47,8 @@
 
 use crate::trajectory::{hermite_combine, hermite_weight_derivatives, hermite_weights};
 use crate::{
-    call_rhs, validate_common, Counts, DdeIntegrator, DdeSystem, History, IntegratorError,
-    IntegratorOptions, Output, SampleSink, Trajectory,
+    call_rhs, validate_problem, Counts, DdeIntegrator, DdeSystem, History, IntegratorError,
+    IntegratorOptions, Output, Rk4Options, SampleSink, Trajectory,
 };
 
 /// RK4 with a cubic Hermite history; see the [module documentation](self).
@@ -165,43 +165,41 @@ fn hermite_point(ring: &Ring, a: usize, h: f64, theta: f64, x: &mut [f64], dx: &
     );
 }
 
-impl DdeIntegrator for Rk4Hermite {
-    fn name(&self) -> &'static str {
-        "rk4-hermite"
-    }
-
-    fn order(&self) -> u32 {
-        4
-    }
-
-    fn is_adaptive(&self) -> bool {
-        false
-    }
-
-    fn integrate(
+impl Rk4Hermite {
+    /// Integrates from `t0` to `t_end` with `x(t) = history(t)` for `t <= t0`.
+    ///
+    /// # Errors
+    /// An invalid step, delays, history, output or interval; a delay shorter than the step
+    /// without [`Rk4Options::iterate_short_delays`]; blow-up; a fixed point that does not
+    /// converge; the budget [`crate::MAX_HISTORY_BYTES`].
+    pub fn solve(
         &self,
         system: &dyn DdeSystem,
         history: &History,
         t0: f64,
         t_end: f64,
-        options: &IntegratorOptions,
+        options: &Rk4Options,
     ) -> Result<Trajectory, IntegratorError> {
-        let mut traj = Trajectory::empty(system.dim(), self.name());
-        let counts = self.integrate_into(system, history, t0, t_end, options, &mut traj)?;
+        let mut traj = Trajectory::empty(system.dim(), "rk4-hermite");
+        let counts = self.solve_into(system, history, t0, t_end, options, &mut traj)?;
         traj.set_counts(counts);
         Ok(traj)
     }
 
-    fn integrate_into(
+    /// Like [`Rk4Hermite::solve`], each output sample handed to `traj` as it is produced.
+    ///
+    /// # Errors
+    /// Those of [`Rk4Hermite::solve`], and any error of the sink.
+    pub fn solve_into(
         &self,
         system: &dyn DdeSystem,
         history: &History,
         t0: f64,
         t_end: f64,
-        options: &IntegratorOptions,
+        options: &Rk4Options,
         traj: &mut dyn SampleSink,
     ) -> Result<Counts, IntegratorError> {
-        let tau_max = validate_common(system, history, t0, t_end, options)?;
+        let tau_max = validate_problem(system, history, t0, t_end, &options.output)?;
         let h = options.dt;
         if !(h > 0.0 && h.is_finite()) {
             return Err(IntegratorError::InvalidStep {
@@ -417,5 +415,31 @@ impl DdeIntegrator for Rk4Hermite {
             counts.steps += 1;
         }
         Ok(counts)
+    }
+}
+
+impl DdeIntegrator for Rk4Hermite {
+    fn name(&self) -> &'static str {
+        "rk4-hermite"
+    }
+
+    fn order(&self) -> u32 {
+        4
+    }
+
+    fn is_adaptive(&self) -> bool {
+        false
+    }
+
+    fn integrate_into(
+        &self,
+        system: &dyn DdeSystem,
+        history: &History,
+        t0: f64,
+        t_end: f64,
+        options: &IntegratorOptions,
+        sink: &mut dyn SampleSink,
+    ) -> Result<Counts, IntegratorError> {
+        self.solve_into(system, history, t0, t_end, &Rk4Options::from(options), sink)
     }
 }

@@ -1,47 +1,29 @@
-//! The method of steps with Dormand and Prince's 8th-order pair "DOP853" and its 7th-order
-//! continuous extension.
+//! The 8th-order pair "DOP853" of Prince & Dormand (*J. Comput. Appl. Math.* 7, 1981) in the form
+//! of Hairer's `DOP853` code (Hairer, Norsett & Wanner, *Solving Ordinary Differential
+//! Equations I*, 2nd ed., §II.10), with its continuous extension of order 7.
 //!
-//! # Method
-//! The step engine of [`crate::method_of_steps`] (breakpoints stepped onto exactly, the step
-//! never above the smallest delay, delayed values from the continuous extension of the computed
-//! past) with the explicit Runge-Kutta method of order 8 of Prince & Dormand (*J. Comput. Appl.
-//! Math.* 7, 1981) in the form of Hairer's `DOP853` code (Hairer, Norsett & Wanner, *Solving
-//! Ordinary Differential Equations I*, 2nd ed., §II.10): twelve stages, the first same as the
-//! last, so twelve new evaluations per step, plus three evaluated after acceptance for the
-//! continuous extension of order 7, `x(t_n + theta h) = r1 + theta (r2 + (1-theta) (r3 +
-//! theta (r4 + (1-theta) (r5 + theta (r6 + (1-theta) (r7 + theta r8))))))`: fifteen per accepted
-//! step. The interpolation error `O(h^8)` of the delayed values enters a step multiplied by `h`,
-//! so the global order stays 8 (Bellen & Zennaro, *Numerical Methods for Delay Differential
-//! Equations*, OUP 2003, on continuous extensions of one-step methods).
-//!
-//! Breakpoints `t0 + sum_k m_k tau_k` are stepped onto up to `sum_k m_k <=
-//! max(`[`IntegratorOptions::breakpoint_order`]`, 7)`: a jump in the derivative of order
-//! `m + 1 <= 8` inside a step would spoil the local error `O(h^9)`.
+//! Twelve stages, the first same as the last, plus three evaluated after acceptance for the
+//! continuous extension `x(t_n + theta h) = r1 + theta (r2 + (1-theta) (r3 + theta (r4 +
+//! (1-theta) (r5 + theta (r6 + (1-theta) (r7 + theta r8))))))`. The interpolation error
+//! `O(h^8)` of the delayed values enters a step multiplied by `h`, so the global order stays 8
+//! (Bellen & Zennaro, *Numerical Methods for Delay Differential Equations*, OUP 2003).
+//! Breakpoints are stepped onto up to order `max(breakpoint_order, 7)`: a jump in the derivative
+//! of order `m + 1 <= 8` inside a step would spoil the local error `O(h^9)`.
 //!
 //! Error control (as `DOP853`): with the 5th- and 3rd-order embedded estimates `e5`, `e3`, the
-//! sums `s5 = sum_i (e5_i / sk_i)^2`, `s3 = sum_i (e3_i / sk_i)^2`,
-//! `sk_i = atol + rtol max(|x_n,i|, |x_{n+1},i|)`, the norm is `err = h s5 / sqrt(n (s5 + 0.01
-//! s3))`; a step is accepted when `err <= 1`; `h_new = h * clamp(0.9 err^(-1/8), 1/3, 6)`.
-//!
-//! Cost: per accepted step fifteen right-hand side evaluations, one delayed dense evaluation
-//! (an 8-term Horner) per delay and stage, found by a cursor that walks with `t - tau`.
+//! sums `s5 = sum_i (e5_i / sk_i)^2`, `s3 = sum_i (e3_i / sk_i)^2`, the norm is
+//! `err = h s5 / sqrt(n (s5 + 0.01 s3))`; `h_new = h * clamp(0.9 err^(-1/8), 1/3, 6)`.
 
 // The coefficients are quoted with the digits of the published code; rounding them to f64 is the
 // compiler's job.
 #![allow(clippy::excessive_precision)]
 
-use crate::method_of_steps::{alternating_horner, integrate_pair, Pair};
-use crate::{
-    Counts, DdeIntegrator, DdeSystem, History, IntegratorError, IntegratorOptions, SampleSink,
-    Trajectory,
-};
-
-/// The method of steps with DOP853; see the [module documentation](self).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct MethodOfStepsDop853;
+use super::dense::alternating_horner;
+use super::pair::EmbeddedPair;
 
 /// The DOP853 pair (coefficients of Hairer's `dop853.f`).
-pub(crate) struct Dop853;
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Dop853;
 
 /// The 5th-order error weights over `k_1 .. k_12`.
 const E5: [f64; 12] = [
@@ -74,8 +56,10 @@ const BHAT3: [f64; 12] = [
     0.220588235294117647058823529412e-1,
 ];
 
-impl Pair for Dop853 {
+impl EmbeddedPair for Dop853 {
+    const INTEGRATOR_NAME: &'static str = "method-of-steps-dop853";
     const ORDER: u32 = 8;
+    const EMBEDDED_ORDER: u32 = 3;
     const STAGES: usize = 13;
     const EXTRA: usize = 3;
     const NCOEF: usize = 8;
@@ -353,45 +337,5 @@ impl Pair for Dop853 {
             deno = 1.0;
         }
         h.abs() * s5 / (dim as f64 * deno).sqrt()
-    }
-}
-
-impl DdeIntegrator for MethodOfStepsDop853 {
-    fn name(&self) -> &'static str {
-        "method-of-steps-dop853"
-    }
-
-    fn order(&self) -> u32 {
-        Dop853::ORDER
-    }
-
-    fn is_adaptive(&self) -> bool {
-        true
-    }
-
-    fn integrate(
-        &self,
-        system: &dyn DdeSystem,
-        history: &History,
-        t0: f64,
-        t_end: f64,
-        options: &IntegratorOptions,
-    ) -> Result<Trajectory, IntegratorError> {
-        let mut traj = Trajectory::empty(system.dim(), self.name());
-        let counts = self.integrate_into(system, history, t0, t_end, options, &mut traj)?;
-        traj.set_counts(counts);
-        Ok(traj)
-    }
-
-    fn integrate_into(
-        &self,
-        system: &dyn DdeSystem,
-        history: &History,
-        t0: f64,
-        t_end: f64,
-        options: &IntegratorOptions,
-        sink: &mut dyn SampleSink,
-    ) -> Result<Counts, IntegratorError> {
-        integrate_pair::<Dop853>(system, history, t0, t_end, options, sink)
     }
 }
