@@ -1,9 +1,11 @@
-//! One generic harness: every integrator of `INTEGRATOR_NAMES` on every gallery problem.
+//! One generic harness: every integrator of the registry through `integrators::testing` on every
+//! gallery problem.
 
 mod common;
 
 use common::{gallery, max_error, Problem};
-use integrators::{integrator_by_name, DdeIntegrator, IntegratorOptions, INTEGRATOR_NAMES};
+use integrators::testing::{check_integrator, evaluate_integrator, CheckSettings};
+use integrators::{integrator_by_name, registry, DdeIntegrator, IntegratorOptions};
 
 fn options_for(integ: &dyn DdeIntegrator, p: &Problem, h: f64, rtol: f64) -> IntegratorOptions {
     IntegratorOptions {
@@ -36,97 +38,60 @@ fn run(integ: &dyn DdeIntegrator, p: &Problem, h: f64, rtol: f64) -> (f64, u64) 
     (max_error(&tr, p.exact.as_ref()), tr.counts().steps)
 }
 
+/// Every integrator of the registry passes the public harness (accuracy on every gallery
+/// problem and the observed order against the declared one; `integrators::testing`).
 #[test]
-fn every_integrator_is_accurate_on_every_problem() {
-    for name in INTEGRATOR_NAMES {
-        let integ = integrator_by_name(name).unwrap();
-        assert_eq!(integ.name(), *name);
-        for p in gallery() {
-            let (err, steps) = run(integ.as_ref(), &p, p.h_accurate, p.rtol_accurate);
-            println!(
-                "{name:>16} | {:<58} | error {err:.2e} | steps {steps}",
-                p.name
-            );
-            assert!(
-                err <= p.tol,
-                "{name} on {}: error {err:e} > {:e}",
-                p.name,
-                p.tol
-            );
-        }
+fn every_integrator_passes_the_public_harness() {
+    for entry in registry() {
+        let integ = (entry.build)();
+        assert_eq!(integ.name(), entry.name);
+        let report = check_integrator(integ.as_ref(), &CheckSettings::default());
+        println!("{report}");
+        assert_eq!(report.rows.len(), gallery().len());
     }
 }
 
+/// An integrator that declares an order it does not have.
+struct Overclaimed(Box<dyn DdeIntegrator>, u32);
+impl DdeIntegrator for Overclaimed {
+    fn name(&self) -> &'static str {
+        self.0.name()
+    }
+    fn order(&self) -> u32 {
+        self.1
+    }
+    fn is_adaptive(&self) -> bool {
+        self.0.is_adaptive()
+    }
+    fn integrate_into(
+        &self,
+        system: &dyn integrators::DdeSystem,
+        history: &integrators::History,
+        t0: f64,
+        t_end: f64,
+        options: &IntegratorOptions,
+        sink: &mut dyn integrators::SampleSink,
+    ) -> Result<integrators::Counts, integrators::IntegratorError> {
+        self.0.integrate_into(system, history, t0, t_end, options, sink)
+    }
+}
+
+/// The harness can fail: RK4 declared of order 5 and the 5th-order method of steps declared of
+/// order 8 are caught by the order checks.
 #[test]
-fn observed_order_matches_declared_order() {
-    for name in INTEGRATOR_NAMES {
-        let integ = integrator_by_name(name).unwrap();
-        let order = integ.order() as f64;
-        for p in gallery() {
-            if integ.is_adaptive() {
-                // Error must fall with rtol, and the error-vs-steps slope must reflect the order (the
-                // step is capped by the smallest delay, so loose tolerances may not change it).
-                let rtols = [1e-6, 1e-8, 1e-10, 1e-12];
-                let runs: Vec<(f64, u64)> = rtols
-                    .iter()
-                    .map(|&r| run(integ.as_ref(), &p, 0.0, r))
-                    .collect();
-                println!(
-                    "{name:>16} | {:<58} | (error, steps) per rtol {rtols:?}: {runs:?}",
-                    p.name
-                );
-                if runs[0].0 < 1e-13 {
-                    // The method is exact on this problem (e.g. polynomial pieces of degree <= 5
-                    // for Dormand-Prince): nothing to measure, but it must stay exact.
-                    assert!(
-                        runs.iter().all(|r| r.0 < 1e-13),
-                        "{name} on {}: {runs:?}",
-                        p.name
-                    );
-                    continue;
-                }
-                for w in runs.windows(2) {
-                    assert!(
-                        w[1].0 < w[0].0,
-                        "{name} on {}: error does not decrease with rtol: {runs:?}",
-                        p.name
-                    );
-                }
-                assert!(
-                    runs[3].0 < 1e-3 * runs[0].0,
-                    "{name} on {}: error falls too little over rtol 1e-6..1e-12: {runs:?}",
-                    p.name
-                );
-                let (e1, n1) = runs[0];
-                let (e3, n3) = runs[3];
-                let slope = (e1 / e3).ln() / (n3 as f64 / n1 as f64).ln();
-                println!("{name:>16} | {:<58} | error ~ steps^-{slope:.2}", p.name);
-                assert!(
-                    slope > order - 1.0,
-                    "{name} on {}: observed order {slope} vs declared {order}",
-                    p.name
-                );
-            } else {
-                let hs = [p.h_order, p.h_order / 2.0, p.h_order / 4.0];
-                let errs: Vec<f64> = hs
-                    .iter()
-                    .map(|&h| run(integ.as_ref(), &p, h, 0.0).0)
-                    .collect();
-                let p1 = (errs[0] / errs[1]).log2();
-                let p2 = (errs[1] / errs[2]).log2();
-                println!(
-                    "{name:>16} | {:<58} | errors {errs:?} | orders {p1:.3} {p2:.3}",
-                    p.name
-                );
-                for q in [p1, p2] {
-                    assert!(
-                        (order - 0.2..=order + 0.2).contains(&q),
-                        "{name} on {}: observed order {q} vs declared {order} (errors {errs:?})",
-                        p.name
-                    );
-                }
-            }
-        }
+fn the_harness_rejects_a_wrong_declared_order() {
+    for (name, claimed, true_order) in [("rk4-hermite", 5, 4), ("method-of-steps", 8, 5)] {
+        let wrong = Overclaimed(integrator_by_name(name).unwrap(), claimed);
+        let report = evaluate_integrator(&wrong, &CheckSettings::default());
+        let failures = report.failures();
+        println!("{name} declared {claimed}: {failures:#?}");
+        assert!(!report.passed(), "{name} declared {claimed} passed");
+        assert!(
+            failures.iter().any(|f| f.contains("order")),
+            "{failures:?}"
+        );
+        let right = Overclaimed(integrator_by_name(name).unwrap(), true_order);
+        assert!(evaluate_integrator(&right, &CheckSettings::default()).passed());
     }
 }
 
