@@ -2,11 +2,12 @@
 //!
 //! [`LinearDde`] turns a [`spectral::LinearDelaySystem`]
 //! `x'(t) = A0 x(t) + sum_k A_k x(t - tau_k)` plus an optional forcing `B F sin(w t)` into an
-//! [`integrators::DdeSystem`], so the same model feeds both the spectral methods and the
-//! integrators. The matrices are copied once into dense row-major arrays; the right-hand side
-//! allocates nothing and costs `n^2 (K + 1)` multiply-adds and one `sin`.
+//! [`integrators::DdeSystem`] (the [`integrators::LinearDde`] of its matrices), so the same model
+//! feeds both the spectral methods and the integrators. The matrices are copied once into dense
+//! row-major arrays; the right-hand side allocates nothing and costs `n^2 (K + 1)` multiply-adds
+//! and one `sin`.
 //!
-//! [`simulate`] runs any integrator of [`integrators::INTEGRATOR_NAMES`] from `t0 = 0`. A zero
+//! [`simulate`] runs any integrator of [`integrators::registry`] from `t0 = 0`. A zero
 //! delay (allowed in a `LinearDelaySystem`, where it is part of `A0`'s role) is rejected by the
 //! integrators with [`integrators::IntegratorError::InvalidDelay`]: fold it into `A0` instead.
 
@@ -52,18 +53,11 @@ pub enum SimulationError {
     Integrator(#[from] IntegratorError),
 }
 
-/// A linear delay system with an optional harmonic forcing, as a [`DdeSystem`].
+/// A linear delay system with an optional harmonic forcing, as a [`DdeSystem`]: the
+/// [`integrators::LinearDde`] of the system's matrices, with the forcing checked here.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearDde {
-    n: usize,
-    /// `A0`, row-major.
-    a0: Vec<f64>,
-    delays: Vec<f64>,
-    /// `A_1 .. A_K`, each row-major, concatenated.
-    ak: Vec<f64>,
-    /// `B F` (empty without forcing).
-    bf: Vec<f64>,
-    omega: f64,
+    inner: integrators::LinearDde,
     forcing: Option<Forcing>,
 }
 
@@ -77,91 +71,70 @@ impl LinearDde {
         forcing: Option<Forcing>,
     ) -> Result<Self, SimulationError> {
         let n = system.dim();
-        let a = system.a0();
-        let a0: Vec<f64> = (0..n)
-            .flat_map(|i| (0..n).map(move |j| a[(i, j)]))
-            .collect();
-        let mut delays = Vec::new();
-        let mut ak = Vec::new();
-        for term in system.delayed() {
-            delays.push(term.tau);
-            ak.extend((0..n).flat_map(|i| (0..n).map(move |j| term.matrix[(i, j)])));
-        }
-        let (bf, omega) = match &forcing {
-            None => (Vec::new(), 0.0),
-            Some(f) => {
-                if f.b.len() != n {
-                    return Err(SimulationError::ForcingDimension {
-                        expected: n,
-                        found: f.b.len(),
-                    });
-                }
-                for (what, value) in
-                    f.b.iter()
-                        .map(|&v| ("B", v))
-                        .chain([("amplitude", f.amplitude), ("omega", f.omega)])
-                {
-                    if !value.is_finite() {
-                        return Err(SimulationError::NonFiniteForcing { what, value });
-                    }
-                }
-                let bf: Vec<f64> = f.b.iter().map(|b| b * f.amplitude).collect();
-                if bf.iter().any(|v| !v.is_finite()) {
-                    // B F overflows: the amplitude is too large for this B.
-                    return Err(SimulationError::NonFiniteForcing {
-                        what: "amplitude * B",
-                        value: f.amplitude,
-                    });
-                }
-                (bf, f.omega)
-            }
+        let row_major = |m: &dyn Fn(usize, usize) -> f64| -> Vec<f64> {
+            (0..n).flat_map(|i| (0..n).map(move |j| m(i, j))).collect()
         };
-        Ok(Self {
-            n,
-            a0,
-            delays,
-            ak,
-            bf,
-            omega,
-            forcing,
-        })
+        let a = system.a0();
+        let a0 = row_major(&|i, j| a[(i, j)]);
+        let ak: Vec<(f64, Vec<f64>)> = system
+            .delayed()
+            .iter()
+            .map(|term| (term.tau, row_major(&|i, j| term.matrix[(i, j)])))
+            .collect();
+        let refs: Vec<(f64, &[f64])> = ak.iter().map(|(t, m)| (*t, m.as_slice())).collect();
+        let mut inner = integrators::LinearDde::new(n, &a0, &refs)?;
+        if let Some(f) = &forcing {
+            if f.b.len() != n {
+                return Err(SimulationError::ForcingDimension {
+                    expected: n,
+                    found: f.b.len(),
+                });
+            }
+            for (what, value) in
+                f.b.iter()
+                    .map(|&v| ("B", v))
+                    .chain([("amplitude", f.amplitude), ("omega", f.omega)])
+            {
+                if !value.is_finite() {
+                    return Err(SimulationError::NonFiniteForcing { what, value });
+                }
+            }
+            let bf: Vec<f64> = f.b.iter().map(|b| b * f.amplitude).collect();
+            if bf.iter().any(|v| !v.is_finite()) {
+                // B F overflows: the amplitude is too large for this B.
+                return Err(SimulationError::NonFiniteForcing {
+                    what: "amplitude * B",
+                    value: f.amplitude,
+                });
+            }
+            inner = inner.with_forcing(bf, f.omega)?;
+        }
+        Ok(Self { inner, forcing })
     }
 
     /// The forcing, if any.
     pub fn forcing(&self) -> Option<&Forcing> {
         self.forcing.as_ref()
     }
+
+    /// The unforced-or-forced system of the `integrators` crate.
+    pub fn as_integrators(&self) -> &integrators::LinearDde {
+        &self.inner
+    }
 }
 
 impl DdeSystem for LinearDde {
     fn dim(&self) -> usize {
-        self.n
+        self.inner.dim()
     }
 
     fn delays(&self) -> &[f64] {
-        &self.delays
+        self.inner.delays()
     }
 
     #[inline]
     fn rhs(&self, t: f64, x: &[f64], delayed: &[&[f64]], dx: &mut [f64]) {
-        let n = self.n;
-        for (i, d) in dx.iter_mut().enumerate().take(n) {
-            let row = &self.a0[i * n..(i + 1) * n];
-            *d = row.iter().zip(x).map(|(a, v)| a * v).sum();
-        }
-        for (k, xd) in delayed.iter().enumerate() {
-            let m = &self.ak[k * n * n..(k + 1) * n * n];
-            for (i, d) in dx.iter_mut().enumerate().take(n) {
-                let row = &m[i * n..(i + 1) * n];
-                *d += row.iter().zip(xd.iter()).map(|(a, v)| a * v).sum::<f64>();
-            }
-        }
-        if !self.bf.is_empty() {
-            let s = (self.omega * t).sin();
-            for (d, b) in dx.iter_mut().zip(&self.bf) {
-                *d += b * s;
-            }
-        }
+        self.inner.rhs(t, x, delayed, dx);
     }
 }
 

@@ -26,8 +26,8 @@ pub struct SimulateArgs {
     /// rho(A0) the spectral radius of the undelayed matrix (its fastest time scale).
     #[arg(long, allow_hyphen_values = true)]
     dt: Option<f64>,
-    /// rk4-hermite, method-of-steps (Dormand-Prince 5(4)) or method-of-steps-dop853.
-    #[arg(long, default_value = "rk4-hermite")]
+    /// The integrator, one of `integrators::registry()`.
+    #[arg(long, default_value = "rk4-hermite", value_parser = integrator_names())]
     method: String,
     /// Relative tolerance of the adaptive method.
     #[arg(long, default_value_t = 1e-8, allow_hyphen_values = true)]
@@ -44,6 +44,15 @@ pub struct SimulateArgs {
     /// Print a JSON summary (final state, counts).
     #[arg(long)]
     json: bool,
+}
+
+/// The `--method` values: the integrators' registry, with their descriptions for `--help`.
+fn integrator_names() -> clap::builder::PossibleValuesParser {
+    clap::builder::PossibleValuesParser::new(
+        integrators::registry()
+            .iter()
+            .map(|e| clap::builder::PossibleValue::new(e.name).help(e.about)),
+    )
 }
 
 /// A run that failed (blow-up, a step-size collapse, a fixed point that did not converge) exits
