@@ -7,16 +7,20 @@
 //! - [`coupled`]: the coupled DR + primary system (eqs. 12-17, corrected) as a linear delay
 //!   system for the `spectral` crate.
 //! - [`driveline`]: a vehicle driveline with the extended DR on its output shaft (Figs. 7-8).
+//! - [`harmonic`]: the least-squares amplitude of one harmonic in sampled data.
 //! - [`problem`]: TOML problem files.
 //! - [`stability`]: certified spectral abscissa by two independent methods.
 //! - [`sweep`]: stability sweeps over the tuned frequency, stable intervals with refined ends.
+//! - [`alpha_opt`]: the extended DR's `alpha` minimising the spectral abscissa (scan + Brent).
 //! - [`simulation`]: linear delay systems with harmonic forcing as `integrators::DdeSystem`.
 #![warn(missing_docs)]
 
+pub mod alpha_opt;
 pub mod cli;
 pub mod coupled;
 pub mod driveline;
 pub mod error;
+pub mod harmonic;
 pub mod params;
 pub mod problem;
 pub mod simulation;

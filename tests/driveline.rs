@@ -1,4 +1,4 @@
-//! The driveline of Figs. 7-8 (`src/driveline.rs`): every check against an oracle computed here
+//! The driveline of Figs. 7-8 (`src/driveline/`): every check against an oracle computed here
 //! (the road-load formula, the frequency response `M(j w)^{-1} B`, a finite-difference
 //! Jacobian, two independent certified abscissa methods).
 

@@ -8,6 +8,7 @@ use integrators::{History, IntegratorError, IntegratorOptions, Output};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use spectral::{DelayedTerm, LinearDelaySystem};
+use torsional_dr::harmonic::Trend;
 use torsional_dr::simulation::{simulate, Forcing, LinearDde, SimulationError};
 
 const KA: f64 = 320.0;
@@ -154,23 +155,18 @@ fn rk4_and_method_of_steps_agree_on_the_coupled_system() {
     }
 }
 
-/// Least-squares fit `a sin(w t) + b cos(w t)` of component `j` over `t >= t_from`; amplitude.
+/// Least-squares fit `a sin(w t) + b cos(w t)` of component `j` over `t >= t_from`; amplitude
+/// (the library's one harmonic fit, without a trend).
 fn fitted_amplitude(tr: &integrators::Trajectory, j: usize, w: f64, t_from: f64) -> f64 {
-    let (mut ss, mut sc, mut cc, mut ys, mut yc) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (i, &t) in tr.times().iter().enumerate() {
-        if t < t_from {
-            continue;
-        }
-        let (s, c, y) = ((w * t).sin(), (w * t).cos(), tr.state(i)[j]);
-        ss += s * s;
-        sc += s * c;
-        cc += c * c;
-        ys += y * s;
-        yc += y * c;
-    }
-    let det = ss * cc - sc * sc;
-    let a = (ys * cc - yc * sc) / det;
-    let b = (yc * ss - ys * sc) / det;
+    let (ts, ys): (Vec<f64>, Vec<f64>) = tr
+        .times()
+        .iter()
+        .enumerate()
+        .filter(|(_, &t)| t >= t_from)
+        .map(|(i, &t)| (t, tr.state(i)[j]))
+        .unzip();
+    let (a, b) = torsional_dr::harmonic::harmonic_fit_with(&ts, &ys, w, Trend::None)
+        .expect("samples span more than one period");
     a.hypot(b)
 }
 

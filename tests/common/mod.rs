@@ -1,14 +1,12 @@
 //! Helpers shared by the integration tests.
 
-/// Least-squares amplitude of `a sin(w t) + b cos(w t) + c` fitted to `(t, y)` samples.
+use torsional_dr::harmonic::Trend;
+
+/// Least-squares amplitude of `a sin(w t) + b cos(w t) + c` fitted to `(t, y)` samples
+/// (the library's one harmonic fit, with an offset).
 pub fn fitted_amplitude(samples: &[(f64, f64)], w: f64) -> f64 {
-    let mut m = nalgebra::Matrix3::<f64>::zeros();
-    let mut r = nalgebra::Vector3::<f64>::zeros();
-    for &(t, y) in samples {
-        let phi = nalgebra::Vector3::new((w * t).sin(), (w * t).cos(), 1.0);
-        m += phi * phi.transpose();
-        r += phi * y;
-    }
-    let c = m.lu().solve(&r).expect("samples span more than one period");
-    c[0].hypot(c[1])
+    let (ts, ys): (Vec<f64>, Vec<f64>) = samples.iter().copied().unzip();
+    let (a, b) = torsional_dr::harmonic::harmonic_fit_with(&ts, &ys, w, Trend::Offset)
+        .expect("samples span more than one period");
+    a.hypot(b)
 }

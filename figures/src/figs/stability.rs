@@ -1,11 +1,8 @@
 //! Stability figures: Fig. 3 (spectral abscissa against `wbar`), the delay branches, the
 //! `(wbar, alpha)` stability chart and the abscissa-minimising `alpha`.
 
-use argmin::core::{CostFunction, Executor, State};
-use argmin::solver::brent::BrentOpt;
 use rayon::prelude::*;
-use torsional_dr::stability::AbscissaMethod;
-use torsional_dr::sweep::{abscissa_at, grid, sweep, sweep_with_options, Sweep, SweepOptions};
+use torsional_dr::sweep::{grid, sweep, sweep_with_options, Sweep, SweepOptions};
 use torsional_dr::{Parameters, Variant};
 
 use crate::contour::zero_contour;
@@ -244,76 +241,11 @@ pub fn stability_chart() -> Result<Figure, FigureError> {
     })
 }
 
-/// The abscissa of the extended DR (l = 2) as a function of `alpha` at fixed `wbar`.
-struct AlphaCost {
-    params: Parameters,
-    wbar: f64,
-}
-
-impl AlphaCost {
-    fn eval(&self, alpha: f64) -> Result<f64, torsional_dr::Error> {
-        match abscissa_at(
-            &self.params,
-            Variant::Extended,
-            alpha,
-            2,
-            self.wbar,
-            AbscissaMethod::Spectral,
-            &[],
-        )? {
-            Ok(a) if a.certified => Ok(a.abscissa),
-            Ok(a) => Err(torsional_dr::Error::Solver {
-                context: format!("alpha = {alpha}, wbar = {}", self.wbar),
-                message: format!("uncertified abscissa {}", a.abscissa),
-            }),
-            Err(tau) => Err(torsional_dr::Error::Solver {
-                context: format!("alpha = {alpha}, wbar = {}", self.wbar),
-                message: format!("branch 2 does not exist (tau = {tau})"),
-            }),
-        }
-    }
-}
-
-impl CostFunction for AlphaCost {
-    type Param = f64;
-    type Output = f64;
-    fn cost(&self, alpha: &f64) -> Result<f64, argmin::core::Error> {
-        self.eval(*alpha)
-            .map_err(|e| argmin::core::Error::msg(e.to_string()))
-    }
-}
-
-/// The minimiser of the abscissa over `alpha in [0, 2]` at `wbar`: a 21-point scan, then Brent
-/// on the bracket around the best scan point. Returns `(alpha*, abscissa(alpha*))`.
+/// The minimiser of the abscissa over `alpha in [0, 2]` at `wbar`:
+/// [`torsional_dr::alpha_opt::optimal_alpha`] (a 21-point scan, then Brent). Returns
+/// `(alpha*, abscissa(alpha*))`.
 pub fn optimal_alpha(params: &Parameters, wbar: f64) -> Result<(f64, f64), FigureError> {
-    let err = |e| compute_error("alpha_opt", e);
-    let cost = AlphaCost {
-        params: *params,
-        wbar,
-    };
-    let scan: Vec<(f64, f64)> = (0..=20)
-        .map(|k| {
-            let a = 0.1 * k as f64;
-            cost.eval(a).map(|v| (a, v))
-        })
-        .collect::<Result<_, _>>()
-        .map_err(err)?;
-    let (k, best) = scan
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1 .1.total_cmp(&b.1 .1))
-        .map(|(k, v)| (k, *v))
-        .expect("21 scan points");
-    let lo = scan[k.saturating_sub(1)].0;
-    let hi = scan[(k + 1).min(scan.len() - 1)].0;
-    let solver = BrentOpt::new(lo, hi).set_tolerance(1e-8, 1e-10);
-    let res = Executor::new(cost, solver)
-        .configure(|s| s.max_iters(100))
-        .run()
-        .map_err(|e| compute_error("alpha_opt", e))?;
-    let a = res.state().get_best_param().copied().unwrap_or(best.0);
-    let v = res.state().get_best_cost();
-    Ok(if v < best.1 { (a, v) } else { best })
+    torsional_dr::alpha_opt::optimal_alpha(params, wbar).map_err(|e| compute_error("alpha_opt", e))
 }
 
 /// `alpha*` minimising the extended DR's abscissa at each `wbar`, and the abscissa it gives
