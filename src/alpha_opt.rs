@@ -115,10 +115,18 @@ mod tests {
     fn optimal_alpha_beats_a_finer_independent_grid() {
         let p = Parameters::TABLE_1;
         let qpmr = |alpha: f64, wbar: f64| {
-            abscissa_at(&p, Variant::Extended, alpha, BRANCH, wbar, AbscissaMethod::Qpmr, &[])
-                .unwrap()
-                .unwrap()
-                .abscissa
+            abscissa_at(
+                &p,
+                Variant::Extended,
+                alpha,
+                BRANCH,
+                wbar,
+                AbscissaMethod::Qpmr,
+                &[],
+            )
+            .unwrap()
+            .unwrap()
+            .abscissa
         };
         for wbar in [0.5, 1.5] {
             let (alpha, a) = optimal_alpha(&p, wbar).unwrap();
@@ -128,7 +136,10 @@ mod tests {
                 .map(|k| qpmr(0.025 * f64::from(k), wbar))
                 .fold(f64::INFINITY, f64::min);
             println!("wbar {wbar}: alpha* {alpha}, abscissa {a}, best of 81 by QPmR {best_grid}");
-            assert!(a <= best_grid + 1e-6 * (1.0 + a.abs()), "{a} vs {best_grid}");
+            assert!(
+                a <= best_grid + 1e-6 * (1.0 + a.abs()),
+                "{a} vs {best_grid}"
+            );
         }
     }
 }

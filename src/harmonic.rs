@@ -86,7 +86,10 @@ mod tests {
                 .map(|&t| c0 + c1 * t + 0.3 * (w * t).cos() - 1.25 * (w * t).sin())
                 .collect();
             let (a, b) = harmonic_fit_with(&ts, &ys, w, trend).unwrap();
-            assert!((a - 0.3).abs() < 1e-12 && (b + 1.25).abs() < 1e-12, "{trend:?}: {a} {b}");
+            assert!(
+                (a - 0.3).abs() < 1e-12 && (b + 1.25).abs() < 1e-12,
+                "{trend:?}: {a} {b}"
+            );
         }
         // A drift left out of the model biases the fit: the trends are not interchangeable.
         let ys: Vec<f64> = ts.iter().map(|&t| t + (w * t).sin()).collect();

@@ -7,7 +7,7 @@
 //! row-major arrays; the right-hand side allocates nothing and costs `n^2 (K + 1)` multiply-adds
 //! and one `sin`.
 //!
-//! [`simulate`] runs any integrator of [`integrators::registry`] from `t0 = 0`. A zero
+//! [`simulate`] runs any integrator of [`integrators::registry()`] from `t0 = 0`. A zero
 //! delay (allowed in a `LinearDelaySystem`, where it is part of `A0`'s role) is rejected by the
 //! integrators with [`integrators::IntegratorError::InvalidDelay`]: fold it into `A0` instead.
 

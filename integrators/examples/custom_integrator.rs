@@ -52,7 +52,10 @@ impl Samples {
             3.0 * theta * theta - 2.0 * theta,
         ];
         let (x0, f0) = (&self.x[i * n..(i + 1) * n], &self.f[i * n..(i + 1) * n]);
-        let (x1, f1) = (&self.x[(i + 1) * n..(i + 2) * n], &self.f[(i + 1) * n..(i + 2) * n]);
+        let (x1, f1) = (
+            &self.x[(i + 1) * n..(i + 2) * n],
+            &self.f[(i + 1) * n..(i + 2) * n],
+        );
         for j in 0..n {
             x[j] = w[0] * x0[j] + w[1] * f0[j] + w[2] * x1[j] + w[3] * f1[j];
             dx[j] = dw[0] * x0[j] + dw[1] * f0[j] + dw[2] * x1[j] + dw[3] * f1[j];
@@ -121,7 +124,10 @@ impl DdeIntegrator for HeunHermite {
         validate_problem(system, history, t0, t_end, &options.output)?;
         let h = options.dt;
         if !(h > 0.0 && h.is_finite()) {
-            return Err(IntegratorError::InvalidStep { what: "dt", value: h });
+            return Err(IntegratorError::InvalidStep {
+                what: "dt",
+                value: h,
+            });
         }
         for (index, &tau) in system.delays().iter().enumerate() {
             if tau < h * (1.0 - 1e-12) {
@@ -130,11 +136,20 @@ impl DdeIntegrator for HeunHermite {
         }
         let steps = ((t_end - t0) / h - 1e-9).ceil().max(0.0);
         if steps > options.max_steps as f64 {
-            return Err(IntegratorError::TooManySteps { max_steps: options.max_steps, t: t0 });
+            return Err(IntegratorError::TooManySteps {
+                max_steps: options.max_steps,
+                t: t0,
+            });
         }
         let steps = steps as usize;
         let n = system.dim();
-        let mut s = Samples { t0, h, dim: n, x: vec![0.0; n], f: vec![0.0; n] };
+        let mut s = Samples {
+            t0,
+            h,
+            dim: n,
+            x: vec![0.0; n],
+            f: vec![0.0; n],
+        };
         let mut counts = Counts::default();
         history.eval(t0, &mut s.x[..n]);
         let (x0, mut f0) = (s.x.clone(), vec![0.0; n]);

@@ -4,7 +4,7 @@
 use crate::{Counts, DdeSystem, History, IntegratorError, IntegratorOptions, Output, Trajectory};
 
 /// Memory budget of the history an integrator keeps to look delayed values up: 256 MiB.
-/// [`Rk4Hermite`] checks its ring buffer against it before allocating, the method of steps its
+/// [`crate::Rk4Hermite`] checks its ring buffer against it before allocating, the method of steps its
 /// stored dense output as it grows ([`IntegratorError::HistoryTooLarge`]).
 pub const MAX_HISTORY_BYTES: u64 = 1 << 28;
 
@@ -33,7 +33,7 @@ impl SampleSink for Trajectory {
 
 /// An integrator of [`DdeSystem`]s. Object safe: `Box<dyn DdeIntegrator>`.
 pub trait DdeIntegrator: Send + Sync {
-    /// The name used by [`integrator_by_name`].
+    /// The name used by [`crate::integrator_by_name`].
     fn name(&self) -> &'static str;
     /// The declared order of convergence.
     fn order(&self) -> u32;

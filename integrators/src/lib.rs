@@ -5,7 +5,7 @@
 //! - [`DdeSystem`]: the right-hand side and its delays ([`FnSystem`] from a closure,
 //!   [`LinearDde`] for `x' = A0 x + sum_k A_k x(t - tau_k)`); [`History`]: the initial function
 //!   `phi` (constant, a closure, or a previous [`Trajectory`]).
-//! - [`DdeIntegrator`]: one object-safe trait for every method; the [`registry`] lists them
+//! - [`DdeIntegrator`]: one object-safe trait for every method; the [`registry()`] lists them
 //!   (with [`integrator_by_name`] and [`INTEGRATOR_NAMES`]):
 //!   - [`Rk4Hermite`] (`"rk4-hermite"`): classical RK4 with a fixed step and a cubic Hermite
 //!     history, order 4, four right-hand side evaluations per step;
@@ -61,10 +61,10 @@ pub mod trajectory;
 
 pub use error::IntegratorError;
 pub use history::{History, HistoryFn};
+pub(crate) use integrator::call_rhs;
 pub use integrator::{
     validate_problem, DdeIntegrator, SampleSink, MAX_BREAKPOINTS, MAX_HISTORY_BYTES,
 };
-pub(crate) use integrator::call_rhs;
 pub use linear::LinearDde;
 pub use method_of_steps::{Dop853, Dp54, EmbeddedPair, MethodOfSteps, MethodOfStepsDop853};
 pub use options::{IntegratorOptions, MethodOfStepsOptions, Output, Rk4Options};

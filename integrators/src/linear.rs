@@ -37,7 +37,11 @@ pub struct LinearDde {
 fn check_matrix(what: String, m: &[f64], n: usize) -> Result<(), IntegratorError> {
     if m.len() != n * n {
         return Err(IntegratorError::InvalidSystem {
-            reason: format!("{what} has {} entries, a {n} x {n} matrix needs {}", m.len(), n * n),
+            reason: format!(
+                "{what} has {} entries, a {n} x {n} matrix needs {}",
+                m.len(),
+                n * n
+            ),
         });
     }
     if let Some(v) = m.iter().find(|v| !v.is_finite()) {
@@ -89,13 +93,26 @@ impl LinearDde {
         delayed: &[(f64, nalgebra::DMatrix<f64>)],
     ) -> Result<Self, IntegratorError> {
         let n = a0.nrows();
-        let row_major = |m: &nalgebra::DMatrix<f64>| -> Vec<f64> {
-            if m.nrows() == n && m.ncols() == n {
-                (0..n).flat_map(|i| (0..n).map(move |j| m[(i, j)])).collect()
-            } else {
-                // The wrong size, reported by `new`.
-                vec![f64::NAN; m.len().min(n * n + 1)]
+        for (what, m) in std::iter::once(("A0".to_string(), a0)).chain(
+            delayed
+                .iter()
+                .enumerate()
+                .map(|(k, (_, m))| (format!("A_{}", k + 1), m)),
+        ) {
+            if m.nrows() != n || m.ncols() != n {
+                return Err(IntegratorError::InvalidSystem {
+                    reason: format!(
+                        "{what} is {} x {}, expected {n} x {n}",
+                        m.nrows(),
+                        m.ncols()
+                    ),
+                });
             }
+        }
+        let row_major = |m: &nalgebra::DMatrix<f64>| -> Vec<f64> {
+            (0..n)
+                .flat_map(|i| (0..n).map(move |j| m[(i, j)]))
+                .collect()
         };
         let a0v = row_major(a0);
         let akv: Vec<(f64, Vec<f64>)> = delayed.iter().map(|(t, m)| (*t, row_major(m))).collect();
@@ -179,10 +196,14 @@ mod tests {
     #[test]
     fn rhs_is_the_matrix_products_and_the_forcing() {
         // A0 = [[1, 2], [3, 4]], A1 = [[0, 1], [1, 0]], b = [1, -1], omega = pi/2 at t = 1.
-        let sys = LinearDde::new(2, &[1.0, 2.0, 3.0, 4.0], &[(0.5, &[0.0, 1.0, 1.0, 0.0][..])])
-            .unwrap()
-            .with_forcing(vec![1.0, -1.0], std::f64::consts::FRAC_PI_2)
-            .unwrap();
+        let sys = LinearDde::new(
+            2,
+            &[1.0, 2.0, 3.0, 4.0],
+            &[(0.5, &[0.0, 1.0, 1.0, 0.0][..])],
+        )
+        .unwrap()
+        .with_forcing(vec![1.0, -1.0], std::f64::consts::FRAC_PI_2)
+        .unwrap();
         let mut dx = [0.0; 2];
         sys.rhs(1.0, &[1.0, 1.0], &[&[2.0, 5.0]], &mut dx);
         assert_eq!(dx, [1.0 + 2.0 + 5.0 + 1.0, 3.0 + 4.0 + 2.0 - 1.0]);
@@ -195,8 +216,26 @@ mod tests {
         assert!(e.to_string().contains("A0 has 3 entries"), "{e}");
         let e = LinearDde::new(1, &[0.0], &[(1.0, &[f64::NAN][..])]).unwrap_err();
         assert!(e.to_string().contains("A_1"), "{e}");
-        let e = LinearDde::new(1, &[0.0], &[]).unwrap().with_forcing(vec![1.0, 2.0], 1.0);
+        let e = LinearDde::new(1, &[0.0], &[])
+            .unwrap()
+            .with_forcing(vec![1.0, 2.0], 1.0);
         assert!(e.is_err());
         assert!(LinearDde::new(0, &[], &[]).is_err());
+    }
+
+    #[cfg(feature = "nalgebra")]
+    #[test]
+    fn from_matrices_is_row_major() {
+        let a0 = nalgebra::DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 3.0, 4.0]);
+        let a1 = nalgebra::DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 1.0, 0.0]);
+        let sys = LinearDde::from_matrices(&a0, &[(0.5, a1)]).unwrap();
+        assert_eq!(sys.a0(), &[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(sys.delayed_matrix(0), &[0.0, 1.0, 1.0, 0.0]);
+        let wrong = nalgebra::DMatrix::<f64>::zeros(3, 3);
+        let e = LinearDde::from_matrices(&a0, &[(0.5, wrong)]).unwrap_err();
+        assert!(
+            e.to_string().contains("A_1 is 3 x 3, expected 2 x 2"),
+            "{e}"
+        );
     }
 }

@@ -226,10 +226,16 @@ mod tests {
             max_steps: 13,
             output: Output::Every(4),
         };
-        assert_eq!(MethodOfStepsOptions::from(&IntegratorOptions::from(m.clone())), m);
+        assert_eq!(
+            MethodOfStepsOptions::from(&IntegratorOptions::from(m.clone())),
+            m
+        );
         // The union's defaults are the methods' defaults.
         let u = IntegratorOptions::default();
         assert_eq!(Rk4Options::from(&u), Rk4Options::default());
-        assert_eq!(MethodOfStepsOptions::from(&u), MethodOfStepsOptions::default());
+        assert_eq!(
+            MethodOfStepsOptions::from(&u),
+            MethodOfStepsOptions::default()
+        );
     }
 }

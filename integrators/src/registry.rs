@@ -2,7 +2,7 @@
 //! [`integrator_by_name`], [`INTEGRATOR_NAMES`], the command line's `--method` values and the
 //! test loops come. Adding an integrator is its file and one row here.
 
-use crate::{Dop853, Dp54, DdeIntegrator, IntegratorError, MethodOfSteps, Rk4Hermite};
+use crate::{DdeIntegrator, Dop853, Dp54, IntegratorError, MethodOfSteps, Rk4Hermite};
 
 /// One integrator of the [`registry`].
 #[derive(Debug, Clone, Copy)]
@@ -80,6 +80,9 @@ mod tests {
             assert_eq!((e.build)().name(), e.name);
         }
         let err = integrator_by_name("euler").err().unwrap();
-        assert!(err.to_string().contains("rk4-hermite, method-of-steps"), "{err}");
+        assert!(
+            err.to_string().contains("rk4-hermite, method-of-steps"),
+            "{err}"
+        );
     }
 }

@@ -72,7 +72,8 @@ impl DdeIntegrator for Overclaimed {
         options: &IntegratorOptions,
         sink: &mut dyn integrators::SampleSink,
     ) -> Result<integrators::Counts, integrators::IntegratorError> {
-        self.0.integrate_into(system, history, t0, t_end, options, sink)
+        self.0
+            .integrate_into(system, history, t0, t_end, options, sink)
     }
 }
 
@@ -86,10 +87,7 @@ fn the_harness_rejects_a_wrong_declared_order() {
         let failures = report.failures();
         println!("{name} declared {claimed}: {failures:#?}");
         assert!(!report.passed(), "{name} declared {claimed} passed");
-        assert!(
-            failures.iter().any(|f| f.contains("order")),
-            "{failures:?}"
-        );
+        assert!(failures.iter().any(|f| f.contains("order")), "{failures:?}");
         let right = Overclaimed(integrator_by_name(name).unwrap(), true_order);
         assert!(evaluate_integrator(&right, &CheckSettings::default()).passed());
     }

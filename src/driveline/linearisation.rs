@@ -14,7 +14,7 @@ use crate::params::Parameters;
 impl Driveline {
     /// The linearisation about the operating point, with the DR's feedback on (`dr_on`, using
     /// the tuning of the control) or off (`u = 0`). States are deviations from
-    /// [`OperatingPoint::state`]; with the DR off (or no tuning) there is no delayed term.
+    /// [`super::OperatingPoint::state`]; with the DR off (or no tuning) there is no delayed term.
     pub fn linear_system(&self, dr_on: bool) -> LinearDelaySystem {
         let (a0, a1) = self.matrices(dr_on);
         let delayed = match (dr_on, self.control.tuning()) {

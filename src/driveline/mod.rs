@@ -87,4 +87,3 @@ pub const TH_R: usize = 5;
 pub const W_R: usize = 6;
 /// The state dimension.
 pub const DIM: usize = 7;
-

@@ -225,7 +225,14 @@ impl Driveline {
     }
 
     #[inline]
-    pub(super) fn rhs_with(&self, t: f64, x: &[f64], w_r_delayed: f64, dr_on: bool, dx: &mut [f64]) {
+    pub(super) fn rhs_with(
+        &self,
+        t: f64,
+        x: &[f64],
+        w_r_delayed: f64,
+        dr_on: bool,
+        dx: &mut [f64],
+    ) {
         let p = &self.params;
         let d = &p.table_1;
         let (phi_c, w_e, w_1, phi_1, w_l, th_r, w_r) =

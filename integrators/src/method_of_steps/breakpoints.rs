@@ -48,7 +48,11 @@ pub fn breakpoints(t0: f64, t_end: f64, delays: &[f64], order: usize) -> Vec<f64
 /// Checks that [`breakpoints`] stays within [`crate::MAX_BREAKPOINTS`] before computing them:
 /// counts the candidates level by level (each level is at most the previous one times the
 /// number of delays, and only sums below `span` count).
-pub(crate) fn check_breakpoint_budget(span: f64, delays: &[f64], order: usize) -> Result<(), IntegratorError> {
+pub(crate) fn check_breakpoint_budget(
+    span: f64,
+    delays: &[f64],
+    order: usize,
+) -> Result<(), IntegratorError> {
     let too_many = IntegratorError::TooManyBreakpoints {
         order,
         delays: delays.len(),

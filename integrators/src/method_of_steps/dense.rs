@@ -29,12 +29,7 @@ pub(crate) struct Dense {
 /// The `N` coefficients `r` (coefficient-major, `N dim` values) in the alternating Horner form of
 /// [`EmbeddedPair`] at `theta`, for each of the `dim` components.
 #[inline(always)]
-pub fn alternating_horner<const N: usize>(
-    r: &[f64],
-    dim: usize,
-    theta: f64,
-    out: &mut [f64],
-) {
+pub fn alternating_horner<const N: usize>(r: &[f64], dim: usize, theta: f64, out: &mut [f64]) {
     let th1 = 1.0 - theta;
     let r = &r[..N * dim];
     for (j, o) in out.iter_mut().enumerate().take(dim) {

@@ -43,7 +43,6 @@
 //! `<= 5`. On the JiTCDDE problem `rtol = 3e-9` reaches `5.5e-10` in 16 678 steps
 //! (`benches/integrators.rs`; timings in `docs/performance.md`).
 
-
 pub mod breakpoints;
 pub mod dense;
 pub mod dop853;
@@ -139,6 +138,13 @@ impl<P: EmbeddedPair> DdeIntegrator for MethodOfSteps<P> {
         options: &IntegratorOptions,
         sink: &mut dyn SampleSink,
     ) -> Result<Counts, IntegratorError> {
-        self.solve_into(system, history, t0, t_end, &MethodOfStepsOptions::from(options), sink)
+        self.solve_into(
+            system,
+            history,
+            t0,
+            t_end,
+            &MethodOfStepsOptions::from(options),
+            sink,
+        )
     }
 }

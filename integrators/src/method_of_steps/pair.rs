@@ -22,7 +22,7 @@
 /// `h / fac`, `fac = clamp(err^EXPO1 / err_old^BETA / SAFE, 1 / FAC_MAX, 1 / FAC_MIN)` (the
 /// PI-stabilised controller of Hairer's codes; `BETA = 0` is the classical one).
 pub trait EmbeddedPair: Send + Sync + 'static {
-    /// The name of the method of steps with this pair in [`crate::registry`].
+    /// The name of the method of steps with this pair in [`crate::registry()`].
     const INTEGRATOR_NAME: &'static str;
     /// The order of the propagated solution.
     const ORDER: u32;

@@ -330,7 +330,12 @@ mod tests {
                 sys.rhs(t, &x, &refs, &mut f);
                 for i in 0..n {
                     let fd = (xp[i] - xm[i]) / (2.0 * d);
-                    assert!((fd - f[i]).abs() < 1e-8, "{} at t = {t}: {fd} vs {}", p.name, f[i]);
+                    assert!(
+                        (fd - f[i]).abs() < 1e-8,
+                        "{} at t = {t}: {fd} vs {}",
+                        p.name,
+                        f[i]
+                    );
                 }
             }
         }

@@ -1,4 +1,4 @@
-//! The public harness (feature `testing`): the [`gallery`] of DDEs with exact solutions and
+//! The public harness (feature `testing`): the [`gallery()`] of DDEs with exact solutions and
 //! [`check_integrator`], which runs any [`DdeIntegrator`] on every problem and asserts its
 //! accuracy and its declared order of convergence.
 //!
@@ -91,7 +91,11 @@ impl Report {
     pub fn failures(&self) -> Vec<String> {
         self.rows
             .iter()
-            .flat_map(|r| r.failures.iter().map(move |f| format!("{}: {f}", r.problem)))
+            .flat_map(|r| {
+                r.failures
+                    .iter()
+                    .map(move |f| format!("{}: {f}", r.problem))
+            })
             .collect()
     }
 
@@ -109,7 +113,11 @@ impl fmt::Display for Report {
             self.integrator, self.declared_order
         )?;
         for r in &self.rows {
-            let orders: Vec<String> = r.observed_orders.iter().map(|q| format!("{q:.2}")).collect();
+            let orders: Vec<String> = r
+                .observed_orders
+                .iter()
+                .map(|q| format!("{q:.2}"))
+                .collect();
             writeln!(
                 f,
                 "  {:<58} | error {:.2e} <= {:.0e} | steps {:>6} | orders [{}]{}",
@@ -118,14 +126,23 @@ impl fmt::Display for Report {
                 r.bound,
                 r.steps,
                 orders.join(", "),
-                if r.failures.is_empty() { "" } else { " | FAILED" }
+                if r.failures.is_empty() {
+                    ""
+                } else {
+                    " | FAILED"
+                }
             )?;
         }
         Ok(())
     }
 }
 
-fn options_for(integ: &dyn DdeIntegrator, p: &ExactProblem, h: f64, rtol: f64) -> IntegratorOptions {
+fn options_for(
+    integ: &dyn DdeIntegrator,
+    p: &ExactProblem,
+    h: f64,
+    rtol: f64,
+) -> IntegratorOptions {
     IntegratorOptions {
         dt: h,
         rtol,
@@ -137,7 +154,12 @@ fn options_for(integ: &dyn DdeIntegrator, p: &ExactProblem, h: f64, rtol: f64) -
 }
 
 /// The error and the accepted steps of one run, or what went wrong.
-fn run(integ: &dyn DdeIntegrator, p: &ExactProblem, h: f64, rtol: f64) -> Result<(f64, u64), String> {
+fn run(
+    integ: &dyn DdeIntegrator,
+    p: &ExactProblem,
+    h: f64,
+    rtol: f64,
+) -> Result<(f64, u64), String> {
     let tr = integ
         .integrate(
             p.system.as_ref(),
@@ -154,7 +176,10 @@ fn run(integ: &dyn DdeIntegrator, p: &ExactProblem, h: f64, rtol: f64) -> Result
 }
 
 /// The order checks of one problem: the observed orders and the failures.
-fn check_order(integ: &dyn DdeIntegrator, p: &ExactProblem) -> Result<(Vec<f64>, Vec<String>), String> {
+fn check_order(
+    integ: &dyn DdeIntegrator,
+    p: &ExactProblem,
+) -> Result<(Vec<f64>, Vec<String>), String> {
     let order = f64::from(integ.order());
     let mut failures = Vec::new();
     if integ.is_adaptive() {
@@ -165,7 +190,9 @@ fn check_order(integ: &dyn DdeIntegrator, p: &ExactProblem) -> Result<(Vec<f64>,
             .collect::<Result<Vec<_>, _>>()?;
         if runs[0].0 < 1e-13 {
             if !runs.iter().all(|r| r.0 < 1e-13) {
-                failures.push(format!("exact at rtol 1e-6 but not at every rtol: {runs:?}"));
+                failures.push(format!(
+                    "exact at rtol 1e-6 but not at every rtol: {runs:?}"
+                ));
             }
             return Ok((Vec::new(), failures));
         }
@@ -173,11 +200,13 @@ fn check_order(integ: &dyn DdeIntegrator, p: &ExactProblem) -> Result<(Vec<f64>,
             failures.push(format!("the error does not decrease with rtol: {runs:?}"));
         }
         if runs[3].0 >= 1e-3 * runs[0].0 {
-            failures.push(format!("the error falls too little over rtol 1e-6..1e-12: {runs:?}"));
+            failures.push(format!(
+                "the error falls too little over rtol 1e-6..1e-12: {runs:?}"
+            ));
         }
         let ((e1, n1), (e3, n3)) = (runs[0], runs[3]);
         let slope = (e1 / e3).ln() / (n3 as f64 / n1 as f64).ln();
-        if !(slope > order - 1.0) {
+        if slope.is_nan() || slope <= order - 1.0 {
             failures.push(format!("error ~ steps^-{slope:.2}, declared order {order}"));
         }
         Ok((vec![slope], failures))
@@ -216,11 +245,16 @@ pub fn evaluate_integrator(integ: &dyn DdeIntegrator, settings: &CheckSettings) 
             observed_orders: Vec::new(),
             failures: Vec::new(),
         };
-        match run(integ, &p, p.h_accurate * settings.step_scale, p.rtol_accurate) {
+        match run(
+            integ,
+            &p,
+            p.h_accurate * settings.step_scale,
+            p.rtol_accurate,
+        ) {
             Ok((error, steps)) => {
                 row.error = error;
                 row.steps = steps;
-                if !(error <= bound) {
+                if error.is_nan() || error > bound {
                     row.failures.push(format!("error {error:e} > {bound:e}"));
                 }
             }
