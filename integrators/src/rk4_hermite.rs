@@ -102,14 +102,15 @@ impl Ring {
     }
 }
 
-struct Grid<'a> {
+/// The uniform step grid `t_n = t0 + n h` and the history before it.
+struct StepGrid<'a> {
     t0: f64,
     h: f64,
     dim: usize,
     history: &'a History,
 }
 
-impl Grid<'_> {
+impl StepGrid<'_> {
     #[inline]
     fn t(&self, n: usize) -> f64 {
         self.t0 + n as f64 * self.h
@@ -272,7 +273,7 @@ impl Rk4Hermite {
             x: vec![0.0; cap * dim],
             f: vec![0.0; cap * dim],
         };
-        let grid = Grid {
+        let grid = StepGrid {
             t0,
             h,
             dim,
