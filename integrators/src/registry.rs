@@ -72,12 +72,16 @@ mod tests {
 
     #[test]
     fn every_row_builds_the_integrator_of_its_name() {
+        // The built-in methods come first; a new row adds to the list without editing this.
         assert_eq!(
-            INTEGRATOR_NAMES,
+            INTEGRATOR_NAMES[..3],
             ["rk4-hermite", "method-of-steps", "method-of-steps-dop853"]
         );
-        for e in registry() {
+        assert_eq!(INTEGRATOR_NAMES.len(), registry().len());
+        for (e, name) in registry().iter().zip(INTEGRATOR_NAMES) {
             assert_eq!((e.build)().name(), e.name);
+            assert_eq!(e.name, *name);
+            assert!(integrator_by_name(name).is_ok());
         }
         let err = integrator_by_name("euler").err().unwrap();
         assert!(
