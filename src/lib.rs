@@ -7,6 +7,8 @@
 //! - [`coupled`]: the coupled DR + primary system (eqs. 12-17, corrected) as a linear delay
 //!   system for the `spectral` crate.
 //! - [`driveline`]: a vehicle driveline with the extended DR on its output shaft (Figs. 7-8).
+//! - [`expr`]: the expression language of problem files: parsing, evaluation, symbolic
+//!   derivatives, `[parameters]`.
 //! - [`problem`]: TOML problem files.
 //! - [`stability`]: certified spectral abscissa by two independent methods.
 //! - [`sweep`]: stability sweeps over the tuned frequency, stable intervals with refined ends.
@@ -17,6 +19,7 @@ pub mod cli;
 pub mod coupled;
 pub mod driveline;
 pub mod error;
+pub mod expr;
 pub mod params;
 pub mod problem;
 pub mod simulation;
