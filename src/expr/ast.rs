@@ -25,11 +25,17 @@ pub enum Function {
     Abs,
     /// `sign` (`-1`, `0`, `1`): the derivative of `abs`; accepted by the parser as well.
     Sign,
+    /// `tanh` (an extension of the contract's list: the neuron models' sigmoid).
+    Tanh,
+    /// `sinh` (extension).
+    Sinh,
+    /// `cosh` (extension).
+    Cosh,
 }
 
 impl Function {
     /// Every function, in the order of [`Function::name`].
-    pub const ALL: [Function; 8] = [
+    pub const ALL: [Function; 11] = [
         Function::Sqrt,
         Function::Exp,
         Function::Ln,
@@ -38,6 +44,9 @@ impl Function {
         Function::Tan,
         Function::Abs,
         Function::Sign,
+        Function::Tanh,
+        Function::Sinh,
+        Function::Cosh,
     ];
 
     /// The function's name in the language.
@@ -51,6 +60,9 @@ impl Function {
             Function::Tan => "tan",
             Function::Abs => "abs",
             Function::Sign => "sign",
+            Function::Tanh => "tanh",
+            Function::Sinh => "sinh",
+            Function::Cosh => "cosh",
         }
     }
 
@@ -69,6 +81,9 @@ impl Function {
             Function::Cos => x.cos(),
             Function::Tan => x.tan(),
             Function::Abs => x.abs(),
+            Function::Tanh => x.tanh(),
+            Function::Sinh => x.sinh(),
+            Function::Cosh => x.cosh(),
             Function::Sign => {
                 if x > 0.0 {
                     1.0

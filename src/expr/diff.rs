@@ -92,6 +92,12 @@ impl Expr {
                         pow(Expr::Call(Function::Cos, Box::new(u)), Expr::Number(2.0)),
                     ),
                     Function::Abs => Expr::Call(Function::Sign, Box::new(u)),
+                    Function::Tanh => div(
+                        one(),
+                        pow(Expr::Call(Function::Cosh, Box::new(u)), Expr::Number(2.0)),
+                    ),
+                    Function::Sinh => Expr::Call(Function::Cosh, Box::new(u)),
+                    Function::Cosh => Expr::Call(Function::Sinh, Box::new(u)),
                     // Piecewise constant: zero wherever it is differentiable.
                     Function::Sign => zero(),
                 };

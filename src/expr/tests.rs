@@ -221,6 +221,8 @@ fn derivative_rules() {
     close(at("1 / (1 + x^2)", v), -2.0 * v / (1.0 + v * v).powi(2));
     close(at("x / a - a / x", v), 1.0 / 3.0 + 3.0 / (v * v));
     close(at("-x^3", v), -3.0 * v * v);
+    close(at("tanh(2 * x)", v), 2.0 * (1.0 - (2.0 * v).tanh().powi(2)));
+    close(at("sinh(x) + cosh(x)", v), v.cosh() + v.sinh());
     // Linear in x: the derivative is the coefficient, nothing more.
     assert_eq!(
         parse("a * x + b").unwrap().derivative(&x),
