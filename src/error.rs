@@ -110,7 +110,7 @@ pub enum ProblemError {
         message: String,
     },
     /// The file holds no problem section, or more than one.
-    #[error("{file}: expected exactly one of [quasi_polynomial], [linear_system], [resonator]; found {found}")]
+    #[error("{file}: expected exactly one of [quasi_polynomial], [linear_system], [resonator], [nonlinear_system]; found {found}")]
     Sections {
         /// The file.
         file: PathBuf,

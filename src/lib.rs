@@ -9,6 +9,8 @@
 //! - [`driveline`]: a vehicle driveline with the extended DR on its output shaft (Figs. 7-8).
 //! - [`expr`]: the expression language of problem files: parsing, evaluation, symbolic
 //!   derivatives, `[parameters]`.
+//! - [`nonlinear`]: nonlinear delay systems from their equations: simulation, equilibria by
+//!   Newton, exact linearisation.
 //! - [`problem`]: TOML problem files.
 //! - [`stability`]: certified spectral abscissa by two independent methods.
 //! - [`sweep`]: stability sweeps over the tuned frequency, stable intervals with refined ends.
@@ -20,6 +22,7 @@ pub mod coupled;
 pub mod driveline;
 pub mod error;
 pub mod expr;
+pub mod nonlinear;
 pub mod params;
 pub mod problem;
 pub mod simulation;

@@ -20,6 +20,11 @@
 //! branch = 2                    # default 2, the paper's choice
 //! params = { k_a = 320.0 }      # any of k_a, b_a, j_a, k_1, b_1, j_1
 //! ```
+//! ```toml
+//! [nonlinear_system]            # x' = f(x(t), x(t - tau_k)); see crate::nonlinear::file
+//! states = ["x"]
+//! equations = ["2 * x(t - 2) / (1 + x(t - 2)^9.65) - x"]
+//! ```
 //! An optional `[simulation]` table gives `history` (a constant initial state, default zeros)
 //! and, for a resonator, `forcing_amplitude` (N m, default 1) of `f = F sin(w t)`.
 //!
@@ -35,6 +40,7 @@ use spectral::{DelayedTerm, LinearDelaySystem, QuasiPolynomial};
 
 use crate::coupled::CoupledSystem;
 use crate::error::{ModelError, ProblemError};
+use crate::nonlinear::NonlinearProblem;
 use crate::params::Parameters;
 use crate::tuning::{self, Variant};
 
@@ -107,6 +113,8 @@ pub enum ProblemKind {
     LinearSystem(LinearDelaySystem),
     /// The paper's coupled absorber + primary system.
     Resonator(CoupledSystem),
+    /// A nonlinear system; its linear system is the linearisation at its equilibrium.
+    Nonlinear(Box<NonlinearProblem>),
 }
 
 /// Settings of the optional `[simulation]` table.
@@ -149,6 +157,9 @@ impl Problem {
     /// A [`ProblemError`] naming the file and the field.
     pub fn from_toml(text: &str, path: impl AsRef<Path>) -> Result<Self, ProblemError> {
         let file = path.as_ref().to_path_buf();
+        if let Some(problem) = nonlinear_problem(text, &file)? {
+            return Ok(problem);
+        }
         let raw: RawFile = toml::from_str(text).map_err(|e| ProblemError::Syntax {
             file: file.clone(),
             message: e.to_string().trim_end().to_string(),
@@ -200,13 +211,16 @@ impl Problem {
             ProblemKind::QuasiPolynomial(_) => "quasi_polynomial",
             ProblemKind::LinearSystem(_) => "linear_system",
             ProblemKind::Resonator(_) => "resonator",
+            ProblemKind::Nonlinear(_) => "nonlinear_system",
         }
     }
 
-    /// The linear delay system, for the kinds that have one.
+    /// The linear delay system, for the kinds that have one (for a nonlinear system, its
+    /// linearisation at the equilibrium; `None` if Newton's method fails).
     pub fn linear_system(&self) -> Option<LinearDelaySystem> {
         match &self.kind {
             ProblemKind::QuasiPolynomial(_) => None,
+            ProblemKind::Nonlinear(nl) => nl.linearise().ok().map(|l| l.system),
             ProblemKind::LinearSystem(sys) => Some(sys.clone()),
             ProblemKind::Resonator(cs) => Some(cs.linear_system()),
         }
@@ -223,6 +237,12 @@ impl Problem {
             ProblemKind::QuasiPolynomial(q) => return Ok(q.clone()),
             ProblemKind::LinearSystem(sys) => (sys.clone(), "linear_system"),
             ProblemKind::Resonator(cs) => (cs.linear_system(), "resonator.params"),
+            ProblemKind::Nonlinear(nl) => (
+                nl.linearise()
+                    .map_err(|e| crate::nonlinear::file::problem_error(&self.path, &e))?
+                    .system,
+                "nonlinear_system",
+            ),
         };
         system
             .try_characteristic_quasi_polynomial()
@@ -239,8 +259,40 @@ impl Problem {
             ProblemKind::QuasiPolynomial(q) => q.degree(),
             ProblemKind::LinearSystem(sys) => sys.dim(),
             ProblemKind::Resonator(_) => 4,
+            ProblemKind::Nonlinear(nl) => nl.system.dim(),
         }
     }
+}
+
+/// A `[nonlinear_system]` file is read by [`crate::nonlinear::file`]; `None` for other files.
+fn nonlinear_problem(text: &str, file: &Path) -> Result<Option<Problem>, ProblemError> {
+    let Ok(table) = toml::from_str::<toml::Table>(text) else {
+        return Ok(None); // the syntax error is reported by the main parser
+    };
+    if !table.contains_key("nonlinear_system") {
+        return Ok(None);
+    }
+    let others: Vec<String> = ["quasi_polynomial", "linear_system", "resonator"]
+        .into_iter()
+        .filter(|k| table.contains_key(*k))
+        .map(|k| format!("[{k}]"))
+        .collect();
+    if !others.is_empty() {
+        return Err(ProblemError::Sections {
+            file: file.to_path_buf(),
+            found: format!("[nonlinear_system], {}", others.join(", ")),
+        });
+    }
+    let nl = crate::nonlinear::file::from_toml(text, file)?;
+    let simulation = SimulationSettings {
+        history: nl.history.clone(),
+        forcing_amplitude: 1.0,
+    };
+    Ok(Some(Problem {
+        path: file.to_path_buf(),
+        kind: ProblemKind::Nonlinear(Box::new(nl)),
+        simulation,
+    }))
 }
 
 type Invalid<'a> = dyn Fn(String, String) -> ProblemError + 'a;
@@ -454,6 +506,7 @@ fn parse_simulation(
             }
             ProblemKind::LinearSystem(sys) => sys.dim(),
             ProblemKind::Resonator(_) => 4,
+            ProblemKind::Nonlinear(nl) => nl.system.dim(),
         };
         if history.len() != dim {
             return Err(invalid(

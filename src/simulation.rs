@@ -187,7 +187,7 @@ pub fn simulate(
 /// # Errors
 /// An unknown method name, the integrator's errors, and those of the sink.
 pub fn simulate_into(
-    system: &LinearDde,
+    system: &dyn DdeSystem,
     method: &str,
     history: &History,
     t_end: f64,

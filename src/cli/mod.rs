@@ -8,6 +8,7 @@
 //! (`dde roots ... | head -1`) is not an error: the command stops quietly with status 0, as the
 //! reader asked for no more.
 
+mod equilibrium;
 mod roots;
 mod show;
 mod simulate;
@@ -99,6 +100,8 @@ enum Command {
     /// The certified spectral abscissa over a range of tuned frequencies, and the stable
     /// intervals with refined ends.
     Sweep(sweep::SweepArgs),
+    /// The equilibrium of a nonlinear system by Newton's method.
+    Equilibrium(equilibrium::EquilibriumArgs),
 }
 
 /// Runs the command line with the process arguments, stdout and stderr.
@@ -146,6 +149,7 @@ where
         }
         Command::Simulate(args) => simulate::run(&args, out).map(|()| String::new()),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Equilibrium(args) => equilibrium::run(&args),
     };
     let written = result.and_then(|text| {
         if !text.is_empty() {

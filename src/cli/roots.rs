@@ -49,6 +49,11 @@ pub struct AbscissaArgs {
 /// a panic in `RootProblem::from_system`; a resonator also carries its model's exact zero root
 /// (`CoupledSystem::exact_zero_root`).
 pub(crate) fn root_problem(problem: &Problem) -> Result<RootProblem, CliError> {
+    // A nonlinear system whose equilibrium cannot be found is a numerical failure (exit 1).
+    if let ProblemKind::Nonlinear(nl) = &problem.kind {
+        nl.linearise()
+            .map_err(|e| super::equilibrium::nonlinear_error(problem, &e))?;
+    }
     let qp = problem.quasi_polynomial()?;
     Ok(match (&problem.kind, problem.linear_system()) {
         (_, None) => RootProblem::from_quasi_polynomial(qp),

@@ -4,7 +4,7 @@ use std::io::{self, Write};
 use std::path::PathBuf;
 
 use clap::Args;
-use integrators::{History, IntegratorError, IntegratorOptions, Output, SampleSink};
+use integrators::{DdeSystem, History, IntegratorError, IntegratorOptions, Output, SampleSink};
 use serde_json::json;
 
 use super::{fmt_num, CliError};
@@ -85,6 +85,9 @@ fn integrator_error(e: SimulationError) -> CliError {
 /// history, bounded by the delay, whatever `--t-end`.
 pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let problem = Problem::from_file(&args.file)?;
+    if let ProblemKind::Nonlinear(nl) = &problem.kind {
+        return run_nonlinear(args, &problem, nl, out);
+    }
     let (system, dde) = match &problem.kind {
         ProblemKind::QuasiPolynomial(_) => {
             return Err(CliError::input(format!(
@@ -101,6 +104,7 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
             forced_coupled_system(cs, problem.simulation.forcing_amplitude)
                 .map_err(integrator_error)?,
         ),
+        ProblemKind::Nonlinear(_) => unreachable!("handled above"),
     };
     if args.every == 0 {
         return Err(CliError::input("--every must be at least 1"));
@@ -129,7 +133,8 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
         output: Output::Every(args.every),
         ..IntegratorOptions::default()
     };
-    finish(args, &problem, &dde, &options, out).map_err(|mut e| {
+    let header: Vec<String> = (0..problem.dim()).map(|j| format!("x{j}")).collect();
+    finish(args, &problem, &dde, &header, &options, out).map_err(|mut e| {
         if e.status == 2 && e.message.contains("the history for the delay") {
             e.message = format!(
                 "{}: field `{delay_field}` with --dt: {}",
@@ -186,7 +191,8 @@ impl SampleSink for SummarySink {
 fn finish(
     args: &SimulateArgs,
     problem: &Problem,
-    dde: &LinearDde,
+    dde: &dyn DdeSystem,
+    header_names: &[String],
     options: &IntegratorOptions,
     out: &mut dyn Write,
 ) -> Result<(), CliError> {
@@ -200,8 +206,9 @@ fn finish(
     let start = std::time::Instant::now();
     if args.csv {
         let mut header = String::from("t");
-        for j in 0..problem.dim() {
-            header.push_str(&format!(",x{j}"));
+        for name in header_names {
+            header.push(',');
+            header.push_str(name);
         }
         writeln!(out, "{header}").map_err(|e| CliError::output(&e))?;
         let mut sink = CsvSink { out, error: None };
@@ -254,4 +261,41 @@ fn finish(
         .join("\n")
     };
     writeln!(out, "{text}").map_err(|e| CliError::output(&e))
+}
+
+/// `dde simulate` of a `[nonlinear_system]`: the CSV header names its states; the default RK4
+/// step is [`crate::nonlinear::NonlinearSystem::default_step`] at the initial history.
+fn run_nonlinear(
+    args: &SimulateArgs,
+    problem: &Problem,
+    nl: &crate::nonlinear::NonlinearProblem,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
+    if args.every == 0 {
+        return Err(CliError::input("--every must be at least 1"));
+    }
+    let system = &nl.system;
+    let x0 = nl
+        .history
+        .clone()
+        .unwrap_or_else(|| vec![0.0; system.dim()]);
+    let options = IntegratorOptions {
+        dt: args.dt.unwrap_or_else(|| system.default_step(&x0)),
+        rtol: args.rtol,
+        atol: args.atol,
+        first_step: args.dt,
+        max_step: args.dt,
+        output: Output::Every(args.every),
+        ..IntegratorOptions::default()
+    };
+    finish(args, problem, system, system.states(), &options, out).map_err(|mut e| {
+        if e.status == 2 && e.message.contains("the history for the delay") {
+            e.message = format!(
+                "{}: field `nonlinear_system.equations` (its longest delay) with --dt: {}",
+                problem.path.display(),
+                e.message
+            );
+        }
+        e
+    })
 }

@@ -1,0 +1,68 @@
+//! `dde equilibrium`: the equilibrium of a `[nonlinear_system]` by damped Newton from
+//! `[equilibrium] guess` (`crate::nonlinear::equilibrium`).
+
+use std::path::PathBuf;
+
+use clap::Args;
+use serde_json::json;
+
+use super::CliError;
+use crate::problem::{Problem, ProblemKind};
+
+/// Arguments of `dde equilibrium`.
+#[derive(Debug, Args)]
+pub struct EquilibriumArgs {
+    /// The problem file (TOML) with a [nonlinear_system].
+    file: PathBuf,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+/// A nonlinear-system error: bad input exits 2, a numerical failure (Newton) 1.
+pub(crate) fn nonlinear_error(problem: &Problem, e: &crate::nonlinear::NonlinearError) -> CliError {
+    let message = format!("{}: {e}", problem.path.display());
+    if e.is_input_error() {
+        CliError::input(message)
+    } else {
+        CliError::failure(message)
+    }
+}
+
+pub(crate) fn run(args: &EquilibriumArgs) -> Result<String, CliError> {
+    let problem = Problem::from_file(&args.file)?;
+    let ProblemKind::Nonlinear(nl) = &problem.kind else {
+        return Err(CliError::input(format!(
+            "{}: [{}] has no equilibrium to find; give a [nonlinear_system]",
+            problem.path.display(),
+            problem.kind_name()
+        )));
+    };
+    let eq = nl
+        .equilibrium()
+        .map_err(|e| nonlinear_error(&problem, &e))?;
+    if args.json {
+        return Ok(json!({
+            "file": problem.path.display().to_string(),
+            "states": nl.system.states(),
+            "state": eq.state,
+            "residual": eq.residual,
+            "iterations": eq.iterations,
+            "guess": nl.guess,
+        })
+        .to_string());
+    }
+    let mut out = vec![format!("{:>12}  {:>24}", "state", "value")];
+    for (name, v) in nl.system.states().iter().zip(&eq.state) {
+        out.push(format!("{name:>12}  {v:>24.16e}"));
+    }
+    out.push(format!(
+        "residual  max |f(x*, ..., x*)| = {:.3e}",
+        eq.residual
+    ));
+    out.push(format!(
+        "iterations {} (Newton from {:?})",
+        eq.iterations, nl.guess
+    ));
+    Ok(out.join("\n"))
+}
