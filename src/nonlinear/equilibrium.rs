@@ -25,7 +25,8 @@ pub struct Equilibrium {
 /// Options of [`equilibrium`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct NewtonOptions {
-    /// Converged when `max |F| <= tolerance * (1 + max |x|)`.
+    /// Converged when `max |F| <= tolerance * (1 + max |x|)`, or when the Newton step is at
+    /// rounding level (`max |dx| <= 4 eps (1 + max |x|)`) with `max |F| <= 1e-8 (1 + max |x|)`.
     pub tolerance: f64,
     /// At most this many iterations.
     pub max_iterations: usize,
@@ -36,7 +37,7 @@ pub struct NewtonOptions {
 impl Default for NewtonOptions {
     fn default() -> Self {
         Self {
-            tolerance: 1e-13,
+            tolerance: 1e-15,
             max_iterations: 100,
             max_halvings: 40,
         }
@@ -117,6 +118,15 @@ pub fn equilibrium(
                 ))
             }
         };
+        let scale = 1.0 + max_abs(&x);
+        let step_size = step.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if step_size <= 4.0 * f64::EPSILON * scale && residual <= 1e-8 * scale {
+            return Ok(Equilibrium {
+                state: x,
+                residual,
+                iterations: iteration,
+            });
+        }
         let f_norm = norm(&f);
         let mut lambda = 1.0;
         let mut accepted = None;
@@ -139,12 +149,9 @@ pub fn equilibrium(
                 f = ft;
             }
             None => {
-                // At rounding level no step decreases |F|: accept if the full step is already
-                // negligible against x.
-                let step_size = step.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                if step_size <= 1e-14 * (1.0 + max_abs(&x))
-                    && residual <= 1e-9 * (1.0 + max_abs(&x))
-                {
+                // Near rounding level no step may decrease |F|: accept if the full step is
+                // already negligible against x.
+                if step_size <= 1e-13 * scale && residual <= 1e-8 * scale {
                     return Ok(Equilibrium {
                         state: x,
                         residual,
