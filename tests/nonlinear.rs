@@ -428,3 +428,31 @@ fn newton_failure_exits_1() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!((v["final_state"][0].as_f64().unwrap() - 0.5).abs() < 1e-12);
 }
+
+/// Following Mackey-Glass's equilibrium along beta gives the closed form at every point, with
+/// fewer Newton iterations than restarting each point from the file's guess.
+#[test]
+fn following_the_equilibrium_along_a_parameter() {
+    let nl = mackey_glass(2.0, 1.0, 9.65, 0.3, 1.05);
+    let betas: Vec<f64> = (0..16).map(|i| 1.5 + 0.1 * i as f64).collect();
+    let followed = torsional_dr::nonlinear::follow(&nl, "beta", &betas);
+    let mut iterations_followed = 0;
+    let mut iterations_restarted = 0;
+    for (beta, r) in betas.iter().zip(&followed) {
+        let lin = r.as_ref().expect("followed");
+        let exact = f64::powf(beta / 1.0 - 1.0, 1.0 / 9.65);
+        assert!(
+            (lin.equilibrium.state[0] - exact).abs() < 1e-12,
+            "beta {beta}"
+        );
+        let b = 1.0 - 9.65 * (1.0 - 1.0 / beta);
+        assert!((lin.system.delayed()[0].matrix[(0, 0)] - b).abs() < 1e-11);
+        iterations_followed += lin.equilibrium.iterations;
+        let restarted = nl.with_parameter("beta", *beta, None).unwrap();
+        iterations_restarted += restarted.equilibrium().unwrap().iterations;
+    }
+    assert!(
+        iterations_followed < iterations_restarted,
+        "{iterations_followed} vs {iterations_restarted}"
+    );
+}

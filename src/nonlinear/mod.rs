@@ -12,17 +12,20 @@
 //!   `det(s I - A0 - sum_k A_k e^{-s tau_k}) = 0` has `Re s < 0`, unstable when one has
 //!   `Re s > 0` (Hale & Verduyn Lunel 1993, ch. 10), and a pair crossing the imaginary axis at
 //!   `s = +-i omega` as a parameter varies is a Hopf point.
+//! - [`follow`]: the equilibrium followed along a parameter (secant predictor + Newton).
 //! - [`file`]: the `[nonlinear_system]` problem file.
 
 mod compile;
 pub mod equilibrium;
 pub mod error;
 pub mod file;
+pub mod follow;
 pub mod linearise;
 pub mod model;
 
 pub use equilibrium::{equilibrium, Equilibrium, NewtonOptions};
 pub use error::NonlinearError;
 pub use file::NonlinearProblem;
+pub use follow::follow;
 pub use linearise::{linearise, Linearisation};
 pub use model::NonlinearSystem;
