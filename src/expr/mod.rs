@@ -33,4 +33,4 @@ pub use ast::{is_reserved, Bindings, Env, Expr, Function, Usage};
 pub use diff::Variable;
 pub use error::ExprError;
 pub use parameters::{is_identifier, value_from_toml, Definition, NumberOrExpr, Parameters};
-pub use parse::parse;
+pub use parse::{parse, MAX_LENGTH, MAX_NESTING};

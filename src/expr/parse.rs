@@ -45,7 +45,14 @@ impl Token {
     }
 }
 
-/// Parses an expression.
+/// The longest expression accepted, in characters.
+pub const MAX_LENGTH: usize = 4096;
+
+/// The deepest nesting of parentheses (and calls) accepted.
+pub const MAX_NESTING: usize = 64;
+
+/// Parses an expression. Longer than [`MAX_LENGTH`] characters or nested deeper than
+/// [`MAX_NESTING`] is an error (the evaluation and differentiation recurse over the tree).
 ///
 /// # Errors
 /// [`ExprError::Parse`] with the 1-based column of the offending character.
@@ -59,12 +66,20 @@ impl Token {
 /// assert_eq!(e.eval(&env).unwrap(), 2.0 * 1.0 / 2.0 - 0.5);
 /// ```
 pub fn parse(input: &str) -> Result<Expr, ExprError> {
+    if input.chars().count() > MAX_LENGTH {
+        return Err(ExprError::Parse {
+            input: input.chars().take(40).chain("...".chars()).collect(),
+            column: MAX_LENGTH + 1,
+            message: format!("an expression may have at most {MAX_LENGTH} characters"),
+        });
+    }
     let tokens = lex(input)?;
     let mut p = Parser {
         input,
         tokens,
         pos: 0,
         state_arg: 0,
+        depth: 0,
     };
     let e = p.expr()?;
     let (tok, col) = p.peek();
@@ -145,6 +160,8 @@ struct Parser<'a> {
     pos: usize,
     /// Depth of state arguments being parsed (where `t` is allowed).
     state_arg: usize,
+    /// Depth of parentheses and calls.
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -244,6 +261,17 @@ impl Parser<'_> {
     }
 
     fn primary(&mut self) -> Result<Expr, ExprError> {
+        let (_, col) = self.peek();
+        if self.depth >= MAX_NESTING {
+            return Err(self.error(col, format!("parentheses nested deeper than {MAX_NESTING}")));
+        }
+        self.depth += 1;
+        let result = self.primary_inner();
+        self.depth -= 1;
+        result
+    }
+
+    fn primary_inner(&mut self) -> Result<Expr, ExprError> {
         let (tok, col) = self.next();
         match tok {
             Token::Number(v) => Ok(Expr::Number(v)),

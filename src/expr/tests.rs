@@ -52,6 +52,13 @@ fn parse_errors_give_the_column() {
     assert_eq!(column("x(2 * t)"), 3);
     assert_eq!(column("3 + x(t + t)"), 7);
     assert_eq!(column("x(tau)"), 3);
+    // Limits that keep the recursion over the tree bounded.
+    let deep = format!("{}1{}", "(".repeat(100), ")".repeat(100));
+    assert_eq!(column(&deep), MAX_NESTING + 1);
+    let long = vec!["1"; 3000].join("+");
+    assert_eq!(column(&long), MAX_LENGTH + 1);
+    let ok = format!("{}x{}", "(".repeat(60), ")".repeat(60));
+    assert!(parse(&ok).is_ok());
 }
 
 #[test]

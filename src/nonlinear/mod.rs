@@ -5,15 +5,15 @@
 //! - [`model`]: the validated system, compiled for evaluation, an [`integrators::DdeSystem`];
 //!   its exact Jacobians `A0 = df/dx(t)`, `A_k = df/dx(t - tau_k)` by symbolic differentiation
 //!   ([`crate::expr::Expr::derivative`]), never by finite differences.
-//! - [`equilibrium`]: constant solutions `f(x*, ..., x*) = 0` by damped Newton with the
+//! - [`mod@equilibrium`]: constant solutions `f(x*, ..., x*) = 0` by damped Newton with the
 //!   Jacobian `A0 + sum_k A_k`.
-//! - [`linearise`]: `y' = A0 y(t) + sum_k A_k y(t - tau_k)` at `x*`, a
+//! - [`mod@linearise`]: `y' = A0 y(t) + sum_k A_k y(t - tau_k)` at `x*`, a
 //!   [`spectral::LinearDelaySystem`]; `x*` is locally asymptotically stable when every root of
 //!   `det(s I - A0 - sum_k A_k e^{-s tau_k}) = 0` has `Re s < 0`, unstable when one has
 //!   `Re s > 0` (Hale & Verduyn Lunel 1993, ch. 10), and a pair crossing the imaginary axis at
 //!   `s = +-i omega` as a parameter varies is a Hopf point.
-//! - [`follow`]: the equilibrium followed along a parameter (secant predictor + Newton).
-//! - [`file`]: the `[nonlinear_system]` problem file.
+//! - [`mod@follow`]: the equilibrium followed along a parameter (secant predictor + Newton).
+//! - [`mod@file`]: the `[nonlinear_system]` problem file.
 
 mod compile;
 pub mod equilibrium;
