@@ -316,6 +316,16 @@ fn cli_equilibrium_simulate_and_abscissa() {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["certified"], true);
+    // show: the states, the equilibrium and the linearisation's quasi-polynomial
+    // (s + 1 + 3.825 e^{-2 s} for the Mackey-Glass file).
+    let out = dde(&["show", "docs/examples/mackey_glass.toml", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["kind"], "nonlinear_system");
+    assert_eq!(v["states"][0], "x");
+    assert!((v["equilibrium"][0].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    let c = &v["quasi_polynomial"]["coefficients"];
+    assert!((c[1][0].as_f64().unwrap() - 3.825).abs() < 1e-12, "{c}");
 }
 
 const MG_SYSTEM: &str = "[nonlinear_system]\nstates = [\"x\"]\n";
@@ -412,7 +422,11 @@ fn newton_failure_exits_1() {
         &format!("{MG_SYSTEM}equations = [\"x(t - 1)^2 + 1\"]\n[equilibrium]\nguess = [0.5]\n"),
     );
     let file = path.to_str().unwrap();
-    for args in [vec!["equilibrium", file], vec!["abscissa", file]] {
+    for args in [
+        vec!["equilibrium", file],
+        vec!["abscissa", file],
+        vec!["show", file],
+    ] {
         let out = dde(&args);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");

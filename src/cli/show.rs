@@ -20,6 +20,11 @@ pub struct ShowArgs {
 
 pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
+    // A nonlinear system without an equilibrium is a numerical failure (exit 1).
+    if let ProblemKind::Nonlinear(nl) = &problem.kind {
+        nl.linearise()
+            .map_err(|e| super::equilibrium::nonlinear_error(&problem, &e))?;
+    }
     let qp = problem.quasi_polynomial()?;
     let delays: Vec<f64> = match &problem.kind {
         ProblemKind::QuasiPolynomial(q) => {
@@ -52,6 +57,11 @@ pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
         if let Some(t) = tuning {
             v["tuning"] = serde_json::to_value(t).map_err(CliError::failure)?;
         }
+        if let ProblemKind::Nonlinear(nl) = &problem.kind {
+            let eq = nl.equilibrium().map_err(CliError::failure)?;
+            v["states"] = json!(nl.system.states());
+            v["equilibrium"] = json!(eq.state);
+        }
         return Ok(v.to_string());
     }
     let mut out = vec![
@@ -77,6 +87,18 @@ pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
             super::fmt_num(t.g_v),
             super::fmt_num(t.tau),
             t.branch
+        ));
+    }
+    if let ProblemKind::Nonlinear(nl) = &problem.kind {
+        let eq = nl.equilibrium().map_err(CliError::failure)?;
+        out.push(format!("states    [{}]", nl.system.states().join(", ")));
+        out.push(format!(
+            "x*        [{}] (Newton; the spectrum below is the linearisation's there)",
+            eq.state
+                .iter()
+                .map(|v| format!("{v:.10e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
     }
     out.push("characteristic quasi-polynomial h(s) = sum_j p_j(s) e^{-s tau_j}:".into());
