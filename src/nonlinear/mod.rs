@@ -22,6 +22,8 @@ pub mod file;
 pub mod follow;
 pub mod linearise;
 pub mod model;
+#[cfg(test)]
+mod tests;
 
 pub use equilibrium::{equilibrium, Equilibrium, NewtonOptions};
 pub use error::NonlinearError;
