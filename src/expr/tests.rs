@@ -341,3 +341,76 @@ fn values_from_toml() {
         .collect();
     assert_eq!(values, [1.0, 2.5, 1.5]);
 }
+
+/// Random token strings: the parser never panics; what parses prints back to the same tree, and
+/// its derivatives agree with central differences (an independent check) where it is smooth.
+#[test]
+fn random_expressions_parse_print_and_differentiate_consistently() {
+    const TOKENS: [&str; 24] = [
+        "x", "y", "a", "t", "1", "2.5", "pi", "+", "-", "*", "/", "^", "(", ")", "sin(", "exp(",
+        "sqrt(", "x(t - a)", "x(t)", " ", "(t", "1e3", ".", "ln(",
+    ];
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let (mut parsed, mut checked) = (0, 0);
+    let wrt = [
+        Variable::Current("x".into()),
+        Variable::Delayed {
+            state: "x".into(),
+            delay: Expr::Name("a".into()),
+        },
+    ];
+    let env = |x: f64, lag: f64| {
+        Bindings::new()
+            .with("a", 0.7)
+            .with("y", 1.3)
+            .with_current("x", x)
+            .with_delayed("x", 0.7, lag)
+    };
+    for _ in 0..60_000 {
+        let n = 1 + (next() % 16) as usize;
+        let text: String = (0..n)
+            .map(|_| TOKENS[(next() % TOKENS.len() as u64) as usize])
+            .collect();
+        let Ok(e) = parse(&text) else { continue };
+        parsed += 1;
+        assert_eq!(parse(&e.to_string()).as_ref(), Ok(&e), "{text} printed {e}");
+        let (x, lag) = (0.4, 0.9);
+        let Ok(f) = e.eval(&env(x, lag)) else {
+            continue;
+        };
+        if f.abs() > 1e6 {
+            continue;
+        }
+        for (k, v) in wrt.iter().enumerate() {
+            let h = 1e-6;
+            let (plus, minus) = if k == 0 {
+                (e.eval(&env(x + h, lag)), e.eval(&env(x - h, lag)))
+            } else {
+                (e.eval(&env(x, lag + h)), e.eval(&env(x, lag - h)))
+            };
+            let (Ok(p), Ok(m)) = (plus, minus) else {
+                continue;
+            };
+            let Ok(d) = e.derivative(v).eval(&env(x, lag)) else {
+                continue;
+            };
+            let fd = (p - m) / (2.0 * h);
+            assert!(
+                (d - fd).abs() <= 1e-4 * (1.0 + d.abs()),
+                "{text}: d/d{v:?} = {d}, central difference {fd}"
+            );
+            checked += 1;
+        }
+    }
+    // The generator must exercise the parser and the derivative, not only its errors.
+    assert!(
+        parsed > 1_500 && checked > 3_000,
+        "{parsed} parsed, {checked} checked"
+    );
+}
