@@ -64,6 +64,15 @@ pub fn equilibrium(
     options: &NewtonOptions,
 ) -> Result<Equilibrium, NonlinearError> {
     let n = system.dim();
+    if n > super::model::MAX_DENSE_DIM {
+        return Err(NonlinearError::Invalid {
+            field: "nonlinear_system.states".into(),
+            message: format!(
+                "{n} states: Newton's dense Jacobian is limited to {} states",
+                super::model::MAX_DENSE_DIM
+            ),
+        });
+    }
     if guess.len() != n {
         return Err(NonlinearError::Invalid {
             field: "equilibrium.guess".into(),

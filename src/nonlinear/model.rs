@@ -2,11 +2,17 @@
 //! equations, validated and compiled, with its exact Jacobians; it implements
 //! [`integrators::DdeSystem`].
 
+use std::collections::{BTreeMap, BTreeSet};
+
 use nalgebra::DMatrix;
 
 use super::compile::{compile, Node, Resolver};
 use super::error::NonlinearError;
 use crate::expr::{is_identifier, is_reserved, parse, Expr, ExprError, Parameters, Variable};
+
+/// The largest dimension for dense linear algebra on the Jacobians (Newton's LU, the eigenvalues
+/// behind the default step): 2000 states, 32 MB a matrix.
+pub const MAX_DENSE_DIM: usize = 2000;
 
 /// A validated nonlinear delay system with constant delays.
 #[derive(Debug, Clone)]
@@ -20,10 +26,18 @@ pub struct NonlinearSystem {
     /// The distinct positive delay values, in order of first appearance.
     delays: Vec<f64>,
     rhs: Vec<Node>,
-    /// `df_i/dx_j(t)` (plus zero-valued delays), row-major.
-    jac0: Vec<Node>,
-    /// `df_i/dx_j(t - tau_k)` summed over the delay expressions of value `tau_k`, row-major.
-    jac: Vec<Vec<Node>>,
+    /// The entries of the Jacobians that are not identically zero.
+    jacobian: Vec<JacobianEntry>,
+}
+
+/// `d f_row / d x_col` of term `term`: 0 for `x(t)` (and zero-valued delays), `k + 1` for
+/// `x(t - tau_k)` (summed over the delay expressions of value `tau_k`).
+#[derive(Debug, Clone)]
+struct JacobianEntry {
+    term: usize,
+    row: usize,
+    col: usize,
+    node: Node,
 }
 
 fn invalid(field: String, message: String) -> NonlinearError {
@@ -181,38 +195,51 @@ impl NonlinearSystem {
             delays: &delays,
         };
         let rhs = parsed.iter().map(|e| compile(e, &names)).collect();
-        let n = states.len();
-        let sum_of = |f: &Expr, j: usize, value: f64, current: bool| -> Node {
-            let mut total = if current {
-                f.derivative(&Variable::Current(states[j].clone()))
-            } else {
-                Expr::Number(0.0)
-            };
-            for (d, v) in &delay_exprs {
-                if *v == value {
-                    let wrt = Variable::Delayed {
-                        state: states[j].clone(),
-                        delay: d.clone(),
-                    };
-                    total = Expr::Add(Box::new(total), Box::new(f.derivative(&wrt)));
+        // Only the variables an equation uses have non-zero derivatives: the Jacobians are
+        // built and stored sparse, one entry per (term, row, column) that can be non-zero.
+        let mut sums: BTreeMap<(usize, usize, usize), Expr> = BTreeMap::new();
+        let mut add = |key: (usize, usize, usize), d: Expr| {
+            let entry = sums.entry(key).or_insert(Expr::Number(0.0));
+            *entry = Expr::Add(Box::new(entry.clone()), Box::new(d));
+        };
+        let index = |s: &str| states.iter().position(|x| x == s);
+        for (i, f) in parsed.iter().enumerate() {
+            let usage = f.usage();
+            let current: BTreeSet<&String> = usage
+                .names
+                .iter()
+                .chain(&usage.current)
+                .filter(|n| states.contains(n))
+                .collect();
+            for s in current {
+                if let Some(j) = index(s) {
+                    add((0, i, j), f.derivative(&Variable::Current(s.clone())));
                 }
             }
-            compile(&total.simplified(), &names)
-        };
-        let mut jac0 = Vec::with_capacity(n * n);
-        for f in &parsed {
-            for j in 0..n {
-                jac0.push(sum_of(f, j, 0.0, true));
+            for (s, d) in &usage.delayed {
+                let (Some(j), Some(&(_, value))) =
+                    (index(s), delay_exprs.iter().find(|(e, _)| e == d))
+                else {
+                    continue;
+                };
+                let term = delays.iter().position(|&v| v == value).map_or(0, |k| k + 1);
+                let wrt = Variable::Delayed {
+                    state: s.clone(),
+                    delay: d.clone(),
+                };
+                add((term, i, j), f.derivative(&wrt));
             }
         }
-        let jac = delays
-            .iter()
-            .map(|&tau| {
-                parsed
-                    .iter()
-                    .flat_map(|f| (0..n).map(move |j| (f, j)))
-                    .map(|(f, j)| sum_of(f, j, tau, false))
-                    .collect()
+        let jacobian = sums
+            .into_iter()
+            .filter_map(|((term, i, j), e)| {
+                let e = e.simplified();
+                (e != Expr::Number(0.0)).then(|| JacobianEntry {
+                    term,
+                    row: i,
+                    col: j,
+                    node: compile(&e, &names),
+                })
             })
             .collect();
         Ok(NonlinearSystem {
@@ -223,8 +250,7 @@ impl NonlinearSystem {
             delay_exprs,
             delays,
             rhs,
-            jac0,
-            jac,
+            jacobian,
         })
     }
 
@@ -288,12 +314,12 @@ impl NonlinearSystem {
     /// `A_k = df/dx(t - tau_k)` per [`NonlinearSystem::delay_values`], exact (symbolic).
     pub fn jacobians(&self, x: &[f64]) -> (DMatrix<f64>, Vec<DMatrix<f64>>) {
         let n = self.dim();
-        let matrix =
-            |nodes: &[Node]| DMatrix::from_fn(n, n, |i, j| nodes[i * n + j].eval_constant(x));
-        (
-            matrix(&self.jac0),
-            self.jac.iter().map(|m| matrix(m)).collect(),
-        )
+        let mut terms = vec![DMatrix::zeros(n, n); self.delays.len() + 1];
+        for e in &self.jacobian {
+            terms[e.term][(e.row, e.col)] += e.node.eval_constant(x);
+        }
+        let a0 = terms.remove(0);
+        (a0, terms)
     }
 
     /// The Jacobian of `x -> f(x, x, ..., x)`: `A0 + sum_k A_k`.
@@ -305,8 +331,13 @@ impl NonlinearSystem {
     /// The default RK4 step from a constant history `x0`: `min(1e-3, tau_min / 20,
     /// 0.05 / rho(A0(x0)))`, shrunk to divide the smallest delay (as for linear systems).
     pub fn default_step(&self, x0: &[f64]) -> f64 {
-        let (a0, _) = self.jacobians(x0);
-        let rho = if a0.iter().all(|v| v.is_finite()) {
+        // The eigenvalues of A0 only for systems small enough for a dense eigensolver.
+        let a0 = if self.dim() <= MAX_DENSE_DIM {
+            self.jacobians(x0).0
+        } else {
+            DMatrix::zeros(0, 0)
+        };
+        let rho = if a0.iter().all(|v| v.is_finite()) && a0.nrows() > 0 {
             a0.complex_eigenvalues()
                 .iter()
                 .map(|l| l.norm())

@@ -92,3 +92,28 @@ fn newton_on_a_two_state_system() {
     assert!(matches!(err, NonlinearError::Newton { .. }), "{err}");
     assert!(!err.is_input_error());
 }
+
+/// A ring of 300 units `x_i' = -x_i + 0.5 tanh(x_{i-1}(t - 1))`: the equilibrium 0, `A0 = -I`
+/// and `A_1 = 0.5` on the cyclic subdiagonal, `0.5 sech^2` at a non-zero state.
+#[test]
+fn a_large_ring_has_sparse_exact_jacobians() {
+    let n = 300;
+    let states: Vec<String> = (0..n).map(|i| format!("u{i}")).collect();
+    let equations: Vec<String> = (0..n)
+        .map(|i| format!("-u{i} + 0.5 * tanh(u{}(t - 1))", (i + n - 1) % n))
+        .collect();
+    let sys = NonlinearSystem::new(states, equations, Parameters::new()).unwrap();
+    let eq = equilibrium(&sys, &vec![0.05; n], &NewtonOptions::default()).unwrap();
+    assert!(eq.state.iter().all(|v| v.abs() < 1e-15));
+    let x: Vec<f64> = (0..n).map(|i| 0.01 * i as f64).collect();
+    let (a0, ak) = sys.jacobians(&x);
+    assert_eq!(ak.len(), 1);
+    for i in 0..n {
+        let prev = (i + n - 1) % n;
+        assert_eq!(a0[(i, i)], -1.0);
+        let sech2 = 1.0 - x[prev].tanh().powi(2);
+        assert!((ak[0][(i, prev)] - 0.5 * sech2).abs() < 1e-15);
+    }
+    assert_eq!(a0.iter().filter(|v| **v != 0.0).count(), n);
+    assert_eq!(ak[0].iter().filter(|v| **v != 0.0).count(), n);
+}
