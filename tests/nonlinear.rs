@@ -469,4 +469,10 @@ fn following_the_equilibrium_along_a_parameter() {
         iterations_followed < iterations_restarted,
         "{iterations_followed} vs {iterations_restarted}"
     );
+    // Two at once: beta = 3, gamma = 1.5 is the same equilibrium as beta = 2, gamma = 1.
+    let both = nl
+        .with_parameters(&[("beta", 3.0), ("gamma", 1.5)], None)
+        .unwrap();
+    assert!((both.equilibrium().unwrap().state[0] - 1.0).abs() < 1e-12);
+    assert!(nl.with_parameter("zeta", 1.0, None).is_err());
 }

@@ -100,8 +100,26 @@ impl NonlinearProblem {
         value: f64,
         guess: Option<&[f64]>,
     ) -> Result<Self, NonlinearError> {
+        self.with_parameters(&[(name, value)], guess)
+    }
+
+    /// As [`NonlinearProblem::with_parameter`], several parameters at once.
+    ///
+    /// # Errors
+    /// An unknown parameter, or as [`NonlinearSystem::with_parameters`].
+    pub fn with_parameters(
+        &self,
+        values: &[(&str, f64)],
+        guess: Option<&[f64]>,
+    ) -> Result<Self, NonlinearError> {
+        let mut parameters = self.system.parameters().clone();
+        for &(name, value) in values {
+            parameters
+                .set(name, value)
+                .map_err(|e| e.in_field(format!("parameters.{name}")))?;
+        }
         Ok(NonlinearProblem {
-            system: self.system.with_parameter(name, value)?,
+            system: self.system.with_parameters(parameters)?,
             history: self.history.clone(),
             guess: guess.map_or_else(|| self.guess.clone(), <[f64]>::to_vec),
         })
