@@ -51,6 +51,11 @@ pub struct AbscissaArgs {
 /// overflowing is an error naming `resonator.params`, and it carries its model's exact zero
 /// root (`CoupledSystem::exact_zero_root`).
 pub(crate) fn root_problem(problem: &Problem) -> Result<RootProblem, CliError> {
+    // A nonlinear system whose equilibrium cannot be found is a numerical failure (exit 1).
+    if let ProblemKind::Nonlinear(nl) = &problem.kind {
+        nl.linearise()
+            .map_err(|e| super::equilibrium::nonlinear_error(problem, &e))?;
+    }
     Ok(match (&problem.kind, problem.linear_system()) {
         (ProblemKind::Resonator(c), Some(system)) => {
             let qp = problem.quasi_polynomial()?;
