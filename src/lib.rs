@@ -9,7 +9,8 @@
 //! - [`driveline`]: a vehicle driveline with the extended DR on its output shaft (Figs. 7-8).
 //! - [`problem`]: TOML problem files.
 //! - [`stability`]: certified spectral abscissa by two independent methods.
-//! - [`sweep`]: stability sweeps over the tuned frequency, stable intervals with refined ends.
+//! - [`study`]: parameter studies of any problem: sweeps, stable intervals, crossings.
+//! - [`sweep`]: the resonator's sweep over the tuned frequency (a [`study::sweep`] family).
 //! - [`simulation`]: linear delay systems with harmonic forcing as `integrators::DdeSystem`.
 #![warn(missing_docs)]
 
@@ -21,6 +22,7 @@ pub mod params;
 pub mod problem;
 pub mod simulation;
 pub mod stability;
+pub mod study;
 pub mod sweep;
 pub mod tuning;
 

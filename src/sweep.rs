@@ -1,6 +1,11 @@
-//! Stability sweeps over the tuned frequency: the certified spectral abscissa of the coupled
-//! system at each `wbar` (`w = wbar sqrt(k_a/J_a)`), and the maximal stable intervals with
-//! refined, doubly confirmed ends.
+//! Stability sweeps of the paper's resonator over the tuned frequency: the certified spectral
+//! abscissa of the coupled system at each `wbar` (`w = wbar sqrt(k_a/J_a)`), and the maximal
+//! stable intervals with refined, doubly confirmed ends.
+//!
+//! This is the resonator's shorthand (`dde sweep --variant`) of the general engine
+//! [`crate::study::sweep`], run on the family `wbar -> coupled system tuned at wbar` (`None`
+//! where the delay branch does not exist); what follows is that engine's method in the
+//! resonator's words.
 //!
 //! # Points
 //! The grid `wbar_min .. wbar_max` is split into chunks evaluated in parallel (rayon). Within a
@@ -13,7 +18,7 @@
 //! # Interval ends
 //! A stable interval is a maximal run of grid points with certified negative abscissa. Each end
 //! that lies between a stable and an unstable grid point is refined by Brent's root finder
-//! (argmin's [`BrentRoot`]) on `a(wbar) = 0`, `a` the spectral abscissa, to
+//! (argmin's `BrentRoot`) on `a(wbar) = 0`, `a` the spectral abscissa, to
 //! [`SweepOptions::end_tolerance`] in `wbar`. The end is then checked by both methods
 //! ([`AbscissaMethod::Spectral`] and [`AbscissaMethod::Qpmr`], which share only the
 //! quasi-polynomial): at `end -+ `[`SweepOptions::confirm_offset`] (inside and outside) each
@@ -32,43 +37,17 @@
 
 use std::time::Instant;
 
-use argmin::core::{CostFunction, Executor, State};
-use argmin::solver::brent::BrentRoot;
 use num_complex::Complex64;
-use rayon::prelude::*;
+use spectral::roots::Problem;
 
 use crate::coupled::CoupledSystem;
 use crate::error::{Error, ModelError};
 use crate::params::Parameters;
 use crate::stability::{abscissa_with_guesses, Abscissa, AbscissaMethod};
+use crate::study::sweep as engine;
 use crate::tuning::{self, Variant};
 
-/// Options of [`sweep_with_options`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SweepOptions {
-    /// Points per chunk; within a chunk each point is warm-started from the previous one.
-    pub chunk_size: usize,
-    /// Use the previous point's roots as Newton starts (false: every point cold).
-    pub warm_start: bool,
-    /// Absolute tolerance in `wbar` of the refined interval ends.
-    pub end_tolerance: f64,
-    /// Distance from a refined end at which both methods check the sign of the abscissa.
-    pub confirm_offset: f64,
-    /// Refine and confirm the interval ends (false: ends at grid points, unconfirmed).
-    pub refine: bool,
-}
-
-impl Default for SweepOptions {
-    fn default() -> Self {
-        Self {
-            chunk_size: 16,
-            warm_start: true,
-            end_tolerance: 1e-10,
-            confirm_offset: 1e-6,
-            refine: true,
-        }
-    }
-}
+pub use crate::study::sweep::{EndCheck, EndKind, Side, SweepOptions, MAX_POINTS};
 
 /// One grid point of a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,54 +79,6 @@ impl SweepPoint {
     }
 }
 
-/// What bounds a stable interval at one end.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum EndKind {
-    /// A root pair crosses the imaginary axis: refined by Brent, checked by both methods.
-    Crossing,
-    /// The end of the swept range (the interval may continue beyond it).
-    RangeEnd,
-    /// The delay branch ends (`tau` reaches 0); found by bisection.
-    BranchEnd,
-    /// The neighbouring grid point is not certified; the end is left at the stable grid point.
-    Uncertified,
-}
-
-/// Which side of an interval end a check was made on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Side {
-    /// Within the stable interval.
-    Inside,
-    /// Outside it.
-    Outside,
-}
-
-/// One confirmation of an interval end.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EndCheck {
-    /// The method.
-    pub method: AbscissaMethod,
-    /// Inside or outside the interval.
-    pub side: Side,
-    /// Where.
-    pub wbar: f64,
-    /// The abscissa there [1/s].
-    pub abscissa: f64,
-    /// Whether that abscissa is certified.
-    pub certified: bool,
-}
-
-impl EndCheck {
-    /// Certified, negative inside and positive outside.
-    pub fn passes(&self) -> bool {
-        self.certified
-            && match self.side {
-                Side::Inside => self.abscissa < 0.0,
-                Side::Outside => self.abscissa > 0.0,
-            }
-    }
-}
-
 /// One end of a stable interval.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IntervalEnd {
@@ -160,7 +91,8 @@ pub struct IntervalEnd {
     /// The rightmost root at the end (for a crossing, `Re ~ 0` and `Im` the crossing frequency
     /// [rad/s]).
     pub crossing_root: Option<Complex64>,
-    /// The checks by both methods on both sides (empty unless a crossing).
+    /// The checks by both methods on both sides (empty unless a crossing); their `value` is
+    /// `wbar`.
     pub checks: Vec<EndCheck>,
     /// True when every check passes (a crossing confirmed by both methods).
     pub confirmed: bool,
@@ -169,6 +101,21 @@ pub struct IntervalEnd {
     pub jump: Option<(f64, f64)>,
     /// Abscissa evaluations by Brent.
     pub brent_evaluations: u64,
+}
+
+impl From<engine::End> for IntervalEnd {
+    fn from(e: engine::End) -> Self {
+        IntervalEnd {
+            wbar: e.value,
+            kind: e.kind,
+            bracket: e.bracket,
+            crossing_root: e.crossing_root,
+            checks: e.checks,
+            confirmed: e.confirmed,
+            jump: e.jump,
+            brent_evaluations: e.brent_evaluations,
+        }
+    }
 }
 
 /// A maximal stable interval `[lo, hi]`.
@@ -217,8 +164,42 @@ pub struct Sweep {
     pub points: Vec<SweepPoint>,
     /// The maximal stable intervals, in increasing `wbar`.
     pub stable_intervals: Vec<StableInterval>,
+    /// The crossings at the refined ends (parameter `wbar`).
+    pub crossings: Vec<engine::Crossing>,
     /// Time and work.
     pub stats: SweepStats,
+}
+
+/// The coupled system tuned at `wbar` as a root problem; `Ok(Err(tau))` when the branch does not
+/// exist there (with the negative delay it would have).
+///
+/// # Errors
+/// Invalid parameters or tuning other than a missing branch, or an overflowing expansion.
+pub fn problem_at(
+    params: &Parameters,
+    variant: Variant,
+    alpha: f64,
+    branch: u32,
+    wbar: f64,
+) -> Result<Result<Problem, f64>, Error> {
+    let omega = wbar * params.natural_frequency();
+    let t = match tuning::tune(params, variant, omega, alpha, branch) {
+        Ok(t) => t,
+        Err(ModelError::NegativeDelayBranch { tau, .. }) => return Ok(Err(tau)),
+        Err(e) => return Err(e.into()),
+    };
+    // The checked expansion: an overflow is an error, not a panic in `from_system`.
+    Ok(Ok(CoupledSystem::new(*params, t).try_root_problem()?))
+}
+
+/// The resonator family `wbar -> problem` of the engine [`crate::study::sweep`].
+pub fn family(
+    params: Parameters,
+    variant: Variant,
+    alpha: f64,
+    branch: u32,
+) -> impl Fn(f64) -> Result<Option<Problem>, Error> + Sync {
+    move |wbar| Ok(problem_at(&params, variant, alpha, branch, wbar)?.ok())
 }
 
 /// The certified abscissa of the coupled system tuned at `wbar`; `Ok(None)` when the branch does
@@ -235,16 +216,10 @@ pub fn abscissa_at(
     method: AbscissaMethod,
     guesses: &[Complex64],
 ) -> Result<Result<Abscissa, f64>, Error> {
-    let omega = wbar * params.natural_frequency();
-    let t = match tuning::tune(params, variant, omega, alpha, branch) {
-        Ok(t) => t,
-        Err(ModelError::NegativeDelayBranch { tau, .. }) => return Ok(Err(tau)),
-        Err(e) => return Err(e.into()),
-    };
-    let coupled = CoupledSystem::new(*params, t);
-    // The checked expansion: an overflow is an error, not a panic in `from_system`.
-    let problem = coupled.try_root_problem()?;
-    Ok(Ok(abscissa_with_guesses(&problem, method, guesses)?))
+    match problem_at(params, variant, alpha, branch, wbar)? {
+        Err(tau) => Ok(Err(tau)),
+        Ok(problem) => Ok(Ok(abscissa_with_guesses(&problem, method, guesses)?)),
+    }
 }
 
 /// The sweep with [`SweepOptions::default`] (see the module docs).
@@ -275,20 +250,8 @@ pub fn sweep(
 
 /// The uniform grid of [`sweep`].
 pub fn grid(wbar_min: f64, wbar_max: f64, points: usize) -> Vec<f64> {
-    let n = points.max(2);
-    (0..n)
-        .map(|i| {
-            if i == n - 1 {
-                wbar_max
-            } else {
-                wbar_min + (wbar_max - wbar_min) * i as f64 / (n - 1) as f64
-            }
-        })
-        .collect()
+    engine::grid(wbar_min, wbar_max, points)
 }
-
-/// The most points a sweep takes (a million certified roots: tens of seconds).
-pub const MAX_POINTS: usize = 1_000_000;
 
 fn validate(
     params: &Parameters,
@@ -347,320 +310,65 @@ pub fn sweep_with_options(
     options: &SweepOptions,
 ) -> Result<Sweep, Error> {
     validate(params, alpha, branch, wbar_min, wbar_max, points)?;
-    let wbars = grid(wbar_min, wbar_max, points);
+    let fam = family(*params, variant, alpha, branch);
     let start = Instant::now();
-    let chunks: Vec<Vec<SweepPoint>> = wbars
-        .par_chunks(options.chunk_size.max(1))
-        .map(|chunk| {
-            let mut out = Vec::with_capacity(chunk.len());
-            let mut guesses: Vec<Complex64> = Vec::new();
-            for &wbar in chunk {
-                let warm = options.warm_start && !guesses.is_empty();
-                let g: &[Complex64] = if warm { &guesses } else { &[] };
-                let omega = wbar * params.natural_frequency();
-                let point = match abscissa_at(
-                    params,
-                    variant,
-                    alpha,
-                    branch,
-                    wbar,
-                    AbscissaMethod::Spectral,
-                    g,
-                )? {
-                    Ok(a) => {
-                        guesses = a.located.iter().map(|r| r.value).collect();
-                        let tau = tuning::tune(params, variant, omega, alpha, branch)
-                            .map_or(f64::NAN, |t| t.tau);
-                        SweepPoint {
-                            wbar,
-                            omega,
-                            tau,
-                            abscissa: Some(a.abscissa),
-                            rightmost: a.rightmost.map(|r| r.value),
-                            certified: a.certified,
-                            stable: a.stable,
-                            warm_started: warm,
-                            evaluations: a.evaluations,
-                        }
-                    }
-                    Err(tau) => {
-                        guesses.clear();
-                        SweepPoint {
-                            wbar,
-                            omega,
-                            tau,
-                            abscissa: None,
-                            rightmost: None,
-                            certified: false,
-                            stable: None,
-                            warm_started: false,
-                            evaluations: 0,
-                        }
-                    }
-                };
-                out.push(point);
+    let indices: Vec<usize> = (0..points).collect();
+    let pts = engine::points(&fam, wbar_min, wbar_max, points, &indices, options, &|_| {})?;
+    let points_s = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let s = engine::finish(&fam, pts, options)?;
+    let refine_s = start.elapsed().as_secs_f64();
+    let wn = params.natural_frequency();
+    let points: Vec<SweepPoint> = s
+        .points
+        .into_iter()
+        .map(|p| {
+            let omega = p.value * wn;
+            let tau = tuning::tune(params, variant, omega, alpha, branch).map_or_else(
+                |e| match e {
+                    ModelError::NegativeDelayBranch { tau, .. } => tau,
+                    _ => f64::NAN,
+                },
+                |t| t.tau,
+            );
+            SweepPoint {
+                wbar: p.value,
+                omega,
+                tau,
+                abscissa: p.abscissa,
+                rightmost: p.rightmost,
+                certified: p.certified,
+                stable: p.stable,
+                warm_started: p.warm_started,
+                evaluations: p.evaluations,
             }
-            Ok(out)
         })
-        .collect::<Result<_, Error>>()?;
-    let points: Vec<SweepPoint> = chunks.into_iter().flatten().collect();
-    let mut stats = SweepStats {
-        points_s: start.elapsed().as_secs_f64(),
+        .collect();
+    let stats = SweepStats {
+        points_s,
+        refine_s,
         evaluations: points.iter().map(|p| p.evaluations).sum(),
         warm_starts: points.iter().filter(|p| p.warm_started).count(),
         cold_starts: points
             .iter()
             .filter(|p| p.branch_exists() && !p.warm_started)
             .count(),
-        ..SweepStats::default()
     };
-    let start = Instant::now();
-    let ctx = Context {
-        params: *params,
-        variant,
-        alpha,
-        branch,
-        options: *options,
-    };
-    let runs = stable_runs(&points);
-    let stable_intervals = runs
-        .par_iter()
-        .map(|&(i, j)| {
-            Ok(StableInterval {
-                lo: ctx.end(&points, i, i.checked_sub(1))?,
-                hi: ctx.end(&points, j, (j + 1 < points.len()).then_some(j + 1))?,
-            })
-        })
-        .collect::<Result<Vec<_>, Error>>()?;
-    stats.refine_s = start.elapsed().as_secs_f64();
     Ok(Sweep {
         params: *params,
         variant,
         alpha,
         branch,
         points,
-        stable_intervals,
+        stable_intervals: s
+            .stable_intervals
+            .into_iter()
+            .map(|i| StableInterval {
+                lo: i.lo.into(),
+                hi: i.hi.into(),
+            })
+            .collect(),
+        crossings: s.crossings,
         stats,
     })
-}
-
-/// Index ranges `(first, last)` of the maximal runs of certified stable points.
-fn stable_runs(points: &[SweepPoint]) -> Vec<(usize, usize)> {
-    let mut runs = Vec::new();
-    let mut i = 0;
-    while i < points.len() {
-        if points[i].stable == Some(true) {
-            let mut j = i;
-            while j + 1 < points.len() && points[j + 1].stable == Some(true) {
-                j += 1;
-            }
-            runs.push((i, j));
-            i = j + 1;
-        } else {
-            i += 1;
-        }
-    }
-    runs
-}
-
-struct Context {
-    params: Parameters,
-    variant: Variant,
-    alpha: f64,
-    branch: u32,
-    options: SweepOptions,
-}
-
-/// `a(wbar)` for Brent, warm-started from the roots of the stable grid point next to the end.
-struct AbscissaCost<'a> {
-    ctx: &'a Context,
-    guesses: Vec<Complex64>,
-}
-
-impl CostFunction for AbscissaCost<'_> {
-    type Param = f64;
-    type Output = f64;
-
-    fn cost(&self, wbar: &f64) -> Result<f64, argmin::core::Error> {
-        match self
-            .ctx
-            .abscissa(*wbar, AbscissaMethod::Spectral, &self.guesses)
-        {
-            Ok(Ok(a)) => Ok(a.abscissa),
-            Ok(Err(tau)) => Err(argmin::core::Error::msg(format!(
-                "the delay branch ends inside the bracket (tau = {tau} at wbar = {wbar})"
-            ))),
-            Err(e) => Err(argmin::core::Error::msg(e.to_string())),
-        }
-    }
-}
-
-impl Context {
-    fn abscissa(
-        &self,
-        wbar: f64,
-        method: AbscissaMethod,
-        guesses: &[Complex64],
-    ) -> Result<Result<Abscissa, f64>, Error> {
-        abscissa_at(
-            &self.params,
-            self.variant,
-            self.alpha,
-            self.branch,
-            wbar,
-            method,
-            guesses,
-        )
-    }
-
-    /// The end of the run at stable point `inside` whose neighbour (if any) is `outside`.
-    fn end(
-        &self,
-        points: &[SweepPoint],
-        inside: usize,
-        outside: Option<usize>,
-    ) -> Result<IntervalEnd, Error> {
-        let p_in = &points[inside];
-        let at_grid = |kind: EndKind, other: f64| IntervalEnd {
-            wbar: p_in.wbar,
-            kind,
-            bracket: (p_in.wbar, other),
-            crossing_root: p_in.rightmost,
-            checks: Vec::new(),
-            confirmed: false,
-            jump: None,
-            brent_evaluations: 0,
-        };
-        let Some(outside) = outside else {
-            return Ok(at_grid(EndKind::RangeEnd, p_in.wbar));
-        };
-        let p_out = &points[outside];
-        if !p_out.branch_exists() {
-            return self.branch_end(p_in.wbar, p_out.wbar);
-        }
-        if p_out.stable != Some(false) || !self.options.refine {
-            let kind = if p_out.stable.is_none() {
-                EndKind::Uncertified
-            } else {
-                EndKind::Crossing
-            };
-            return Ok(at_grid(kind, p_out.wbar));
-        }
-        // Brent on a(wbar) = 0 between the stable and the unstable grid point.
-        let guesses = self
-            .abscissa(p_in.wbar, AbscissaMethod::Spectral, &[])?
-            .map(|a| a.located.iter().map(|r| r.value).collect::<Vec<_>>())
-            .unwrap_or_default();
-        let (a, b) = (p_in.wbar.min(p_out.wbar), p_in.wbar.max(p_out.wbar));
-        let cost = AbscissaCost {
-            ctx: self,
-            guesses: guesses.clone(),
-        };
-        let solver = BrentRoot::new(a, b, self.options.end_tolerance);
-        // A failed refinement (an abscissa that could not be computed inside the bracket)
-        // leaves this end at the grid point, unconfirmed, rather than failing the whole sweep.
-        let Ok(res) = Executor::new(cost, solver)
-            .configure(|s| s.max_iters(200))
-            .run()
-        else {
-            return Ok(at_grid(EndKind::Uncertified, p_out.wbar));
-        };
-        let brent_evaluations = res
-            .state()
-            .get_func_counts()
-            .get("cost_count")
-            .copied()
-            .unwrap_or(0);
-        let end = res
-            .state()
-            .get_best_param()
-            .copied()
-            .unwrap_or(0.5 * (a + b));
-        let crossing_root = self
-            .abscissa(end, AbscissaMethod::Spectral, &guesses)?
-            .ok()
-            .and_then(|a| a.rightmost.map(|r| r.value));
-        // Both methods, just inside and just outside.
-        let dir = if p_out.wbar > p_in.wbar { 1.0 } else { -1.0 };
-        let d = self.options.confirm_offset;
-        let mut checks = Vec::with_capacity(4);
-        for (side, w) in [
-            (Side::Inside, end - dir * d),
-            (Side::Outside, end + dir * d),
-        ] {
-            for method in [AbscissaMethod::Spectral, AbscissaMethod::Qpmr] {
-                let (abscissa, certified) = match self.abscissa(w, method, &[])? {
-                    Ok(a) => (a.abscissa, a.certified),
-                    Err(_) => (f64::NAN, false),
-                };
-                checks.push(EndCheck {
-                    method,
-                    side,
-                    wbar: w,
-                    abscissa,
-                    certified,
-                });
-            }
-        }
-        let confirmed = checks.iter().all(EndCheck::passes);
-        // A continuous crossing has |a| ~ slope * offset on both sides; a jump does not.
-        let spectral_side = |side: Side| {
-            checks
-                .iter()
-                .find(|c| c.side == side && c.method == AbscissaMethod::Spectral)
-                .map_or(f64::NAN, |c| c.abscissa)
-        };
-        let (a_in, a_out) = (spectral_side(Side::Inside), spectral_side(Side::Outside));
-        let slope = (p_out.abscissa.unwrap_or(0.0) - p_in.abscissa.unwrap_or(0.0)).abs()
-            / (p_out.wbar - p_in.wbar).abs();
-        let expected = 2.0 * d * slope.max(1.0) * 1e3;
-        let jump = ((a_out - a_in).abs() > expected).then_some((a_in, a_out));
-        Ok(IntervalEnd {
-            wbar: end,
-            kind: EndKind::Crossing,
-            bracket: (p_in.wbar, p_out.wbar),
-            crossing_root,
-            checks,
-            confirmed,
-            jump,
-            brent_evaluations,
-        })
-    }
-
-    /// Where the branch stops existing between `w_in` (exists) and `w_out` (does not).
-    fn branch_end(&self, w_in: f64, w_out: f64) -> Result<IntervalEnd, Error> {
-        let exists = |w: f64| {
-            tuning::tune(
-                &self.params,
-                self.variant,
-                w * self.params.natural_frequency(),
-                self.alpha,
-                self.branch,
-            )
-            .is_ok()
-        };
-        let (mut good, mut bad) = (w_in, w_out);
-        while (bad - good).abs() > self.options.end_tolerance {
-            let mid = 0.5 * (good + bad);
-            if exists(mid) {
-                good = mid;
-            } else {
-                bad = mid;
-            }
-        }
-        let crossing_root = self
-            .abscissa(good, AbscissaMethod::Spectral, &[])?
-            .ok()
-            .and_then(|a| a.rightmost.map(|r| r.value));
-        Ok(IntervalEnd {
-            wbar: good,
-            kind: EndKind::BranchEnd,
-            bracket: (w_in, w_out),
-            crossing_root,
-            checks: Vec::new(),
-            confirmed: false,
-            jump: None,
-            brent_evaluations: 0,
-        })
-    }
 }

@@ -95,7 +95,7 @@ fn end_json(e: &IntervalEnd) -> Value {
         "checks": e.checks.iter().map(|c| json!({
             "method": method_name(c.method),
             "side": match c.side { Side::Inside => "inside", Side::Outside => "outside" },
-            "wbar": c.wbar,
+            "wbar": c.value,
             "abscissa": c.abscissa,
             "certified": c.certified,
         })).collect::<Vec<_>>(),
