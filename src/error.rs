@@ -109,6 +109,25 @@ pub enum ProblemError {
         /// What is wrong.
         message: String,
     },
+    /// A resonator's delay branch does not exist at the frequency asked for (a sweep reports
+    /// such a value as a point without a member, not as an error).
+    #[error("{file}: field `resonator.branch`: {message}")]
+    NoDelayBranch {
+        /// The file.
+        file: PathBuf,
+        /// Which branch, where, and the negative delay it would give.
+        message: String,
+    },
+    /// `--vary`, `--x` or `--y` names no parameter of the file.
+    #[error("{file}: unknown parameter `{name}` (the file's parameters: {known})")]
+    UnknownParameter {
+        /// The file.
+        file: PathBuf,
+        /// The name asked for.
+        name: String,
+        /// The names the file has.
+        known: String,
+    },
     /// The file holds no problem section, or more than one.
     #[error("{file}: expected exactly one of [quasi_polynomial], [linear_system], [resonator]; found {found}")]
     Sections {

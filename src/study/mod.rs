@@ -1,3 +1,6 @@
 //! Parameter studies of any problem: one-parameter sweeps ([`sweep`]) with refined stable
-//! intervals and their crossings.
+//! intervals and their crossings, two-parameter stability charts ([`chart`]) with boundary
+//! curves traced by continuation ([`boundary`]).
+pub mod boundary;
+pub mod chart;
 pub mod sweep;

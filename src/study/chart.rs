@@ -1,0 +1,177 @@
+//! Two-parameter stability charts: the certified spectral abscissa on a grid
+//! `(x_i, y_j)` of a family `(x, y) -> problem(x, y)`, and the stability boundary curves traced
+//! by continuation ([`crate::study::boundary`]).
+//!
+//! # Grid
+//! Each row `y = y_j` is a one-parameter sweep in `x` ([`crate::study::sweep::points`]: chunks
+//! of consecutive `x` indices warm-started along themselves, in parallel), rows in parallel too.
+//! A point's numbers depend only on its row and its chunk, so a shard of rows
+//! ([`crate::study::shard`]) computes exactly the numbers of the whole chart.
+//!
+//! # Boundaries
+//! The boundary of the stability region is part of the D-subdivision curves (Neimark 1949; see
+//! Michiels & Niculescu, *Stability and Stabilization of Time-Delay Systems*, 2007, ch. 4):
+//! the points of the plane where `h(i omega; x, y) = 0` for some `omega >= 0`. They are not read
+//! off the grid: between two neighbours of a row whose verdicts differ (certified stable and
+//! certified unstable) a seed is solved for on the curve and the curve is traced through it in
+//! both directions ([`crate::study::boundary::trace`]).
+
+use num_complex::Complex64;
+use rayon::prelude::*;
+use spectral::roots::Problem;
+
+use crate::error::Error;
+use crate::study::boundary::{self, Boundary, TraceOptions};
+use crate::study::sweep::{self as sweep1, Point, SweepOptions};
+
+/// A two-parameter family of problems: `Ok(None)` where the family has no member.
+pub trait Family2: Sync {
+    /// The problem at `(x, y)`.
+    ///
+    /// # Errors
+    /// Whatever building the problem can fail with.
+    fn at(&self, x: f64, y: f64) -> Result<Option<Problem>, Error>;
+}
+
+impl<F> Family2 for F
+where
+    F: Fn(f64, f64) -> Result<Option<Problem>, Error> + Sync,
+{
+    fn at(&self, x: f64, y: f64) -> Result<Option<Problem>, Error> {
+        self(x, y)
+    }
+}
+
+/// One axis of a chart: `points` values from `min` to `max`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// The parameter's name.
+    pub name: String,
+    /// The first value.
+    pub min: f64,
+    /// The last value.
+    pub max: f64,
+    /// How many values.
+    pub points: usize,
+}
+
+impl Axis {
+    /// The `i`-th value.
+    pub fn value(&self, i: usize) -> f64 {
+        sweep1::grid_value(self.min, self.max, self.points, i)
+    }
+}
+
+/// One grid row `y = y_j`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Its index `j`.
+    pub index: usize,
+    /// The points along `x`.
+    pub points: Vec<Point>,
+}
+
+/// A chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chart {
+    /// The `x` axis.
+    pub x: Axis,
+    /// The `y` axis.
+    pub y: Axis,
+    /// The rows, `y` increasing.
+    pub rows: Vec<Row>,
+    /// The traced boundary curves.
+    pub boundaries: Vec<Boundary>,
+}
+
+/// The rows with indices `rows` of the chart's grid.
+///
+/// # Errors
+/// As [`sweep1::abscissa_at`].
+pub fn grid_rows(
+    family: &dyn Family2,
+    x: &Axis,
+    y: &Axis,
+    rows: &[usize],
+    options: &SweepOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<Row>, Error> {
+    let all: Vec<usize> = (0..x.points).collect();
+    rows.par_iter()
+        .map(|&j| {
+            let yv = y.value(j);
+            let row_family = |xv: f64| family.at(xv, yv);
+            Ok(Row {
+                index: j,
+                points: sweep1::points(&row_family, x.min, x.max, x.points, &all, options, progress)?,
+            })
+        })
+        .collect()
+}
+
+/// The seeds of the boundary tracing: for each pair of row neighbours with opposite certified
+/// verdicts, `(x_guess, y, omega_guess)` from the point whose abscissa is nearer zero.
+pub fn seeds(x: &Axis, y: &Axis, rows: &[Row]) -> Vec<[f64; 3]> {
+    let mut out = Vec::new();
+    for row in rows {
+        let yv = y.value(row.index);
+        for w in row.points.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            let (Some(sa), Some(sb)) = (a.stable, b.stable) else {
+                continue;
+            };
+            if sa == sb {
+                continue;
+            }
+            let (Some(aa), Some(ab)) = (a.abscissa, b.abscissa) else {
+                continue;
+            };
+            // The abscissa changes sign: interpolate where it vanishes.
+            let t = (aa / (aa - ab)).clamp(0.0, 1.0);
+            let xg = a.value + t * (b.value - a.value);
+            let near = if aa.abs() < ab.abs() { a } else { b };
+            let omega = near.rightmost.map_or(0.0, |r: Complex64| r.im.abs());
+            out.push([xg, yv, omega]);
+        }
+    }
+    let _ = x;
+    out
+}
+
+/// The whole chart: grid, seeds and traced boundaries.
+///
+/// # Errors
+/// As [`grid_rows`].
+pub fn chart(
+    family: &dyn Family2,
+    x: Axis,
+    y: Axis,
+    options: &SweepOptions,
+    trace: &TraceOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Chart, Error> {
+    let all: Vec<usize> = (0..y.points).collect();
+    let rows = grid_rows(family, &x, &y, &all, options, progress)?;
+    finish(family, x, y, rows, trace)
+}
+
+/// The boundaries of a complete grid (rows in order).
+///
+/// # Errors
+/// None today beyond what building members can fail with.
+pub fn finish(
+    family: &dyn Family2,
+    x: Axis,
+    y: Axis,
+    rows: Vec<Row>,
+    trace: &TraceOptions,
+) -> Result<Chart, Error> {
+    let seeds = seeds(&x, &y, &rows);
+    let boundaries = boundary::trace_all(family, &x, &y, &seeds, trace);
+    Ok(Chart {
+        x,
+        y,
+        rows,
+        boundaries,
+    })
+}
