@@ -31,71 +31,100 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::DMatrix;
 use serde::Deserialize;
+use spectral::roots::Problem as RootProblem;
 use spectral::{DelayedTerm, LinearDelaySystem, QuasiPolynomial};
 
 use crate::coupled::CoupledSystem;
 use crate::error::{ModelError, ProblemError};
+use crate::expr::{ExprError, NumberOrExpr, Parameters as ExprParameters};
 use crate::params::Parameters;
 use crate::tuning::{self, Variant};
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawFile {
+    parameters: Option<toml::Table>,
     quasi_polynomial: Option<RawQuasiPolynomial>,
     linear_system: Option<RawLinearSystem>,
     resonator: Option<RawResonator>,
     simulation: Option<RawSimulation>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawQuasiPolynomial {
-    delays: Vec<f64>,
-    coefficients: Vec<Vec<f64>>,
+    delays: Vec<NumberOrExpr>,
+    coefficients: Vec<Vec<NumberOrExpr>>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawLinearSystem {
-    a0: Vec<Vec<f64>>,
+    a0: Vec<Vec<NumberOrExpr>>,
     #[serde(default)]
     delayed: Vec<RawDelayed>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawDelayed {
-    tau: f64,
-    a: Vec<Vec<f64>>,
+    tau: NumberOrExpr,
+    a: Vec<Vec<NumberOrExpr>>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawResonator {
     variant: Variant,
-    freq_hz: Option<f64>,
-    wbar: Option<f64>,
-    #[serde(default = "default_alpha")]
-    alpha: f64,
+    freq_hz: Option<NumberOrExpr>,
+    wbar: Option<NumberOrExpr>,
+    alpha: Option<NumberOrExpr>,
     #[serde(default = "default_branch")]
     branch: u32,
     #[serde(default)]
-    params: Parameters,
+    params: RawTableParams,
 }
 
-fn default_alpha() -> f64 {
-    1.0
+/// Table 1 overrides, each a number or an expression of the `[parameters]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTableParams {
+    k_a: Option<NumberOrExpr>,
+    b_a: Option<NumberOrExpr>,
+    j_a: Option<NumberOrExpr>,
+    k_1: Option<NumberOrExpr>,
+    b_1: Option<NumberOrExpr>,
+    j_1: Option<NumberOrExpr>,
 }
+
+impl RawTableParams {
+    fn slot(&mut self, name: &str) -> Option<&mut Option<NumberOrExpr>> {
+        Some(match name {
+            "k_a" => &mut self.k_a,
+            "b_a" => &mut self.b_a,
+            "j_a" => &mut self.j_a,
+            "k_1" => &mut self.k_1,
+            "b_1" => &mut self.b_1,
+            "j_1" => &mut self.j_1,
+            _ => return None,
+        })
+    }
+}
+
+/// The names of a `[resonator]` that `--vary` and `--x/--y` take without a `[parameters]` entry.
+pub const RESONATOR_PARAMETERS: [&str; 9] = [
+    "freq_hz", "wbar", "alpha", "k_a", "b_a", "j_a", "k_1", "b_1", "j_1",
+];
 
 fn default_branch() -> u32 {
     2
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSimulation {
-    history: Option<Vec<f64>>,
-    forcing_amplitude: Option<f64>,
+    history: Option<Vec<NumberOrExpr>>,
+    forcing_amplitude: Option<NumberOrExpr>,
 }
 
 /// What a problem file describes.
@@ -127,6 +156,10 @@ pub struct Problem {
     pub kind: ProblemKind,
     /// The `[simulation]` table.
     pub simulation: SimulationSettings,
+    /// The `[parameters]` table (empty without one).
+    pub parameters: ExprParameters,
+    /// The file's sections as read, to evaluate again at other parameter values.
+    raw: std::sync::Arc<RawFile>,
 }
 
 impl Problem {
@@ -153,10 +186,29 @@ impl Problem {
             file: file.clone(),
             message: e.to_string().trim_end().to_string(),
         })?;
+        let parameters = match &raw.parameters {
+            None => ExprParameters::new(),
+            Some(table) => {
+                ExprParameters::from_toml(table).map_err(|e| expr_error(&file, "parameters", e))?
+            }
+        };
+        Self::evaluate(std::sync::Arc::new(raw), parameters, file)
+    }
+
+    /// Builds the problem from its raw sections at the given parameter values.
+    fn evaluate(
+        raw: std::sync::Arc<RawFile>,
+        parameters: ExprParameters,
+        file: PathBuf,
+    ) -> Result<Self, ProblemError> {
         let invalid = |field: String, message: String| ProblemError::Invalid {
             file: file.clone(),
             field,
             message,
+        };
+        let ev = Eval {
+            params: &parameters,
+            file: &file,
         };
         let sections: Vec<&str> = [
             raw.quasi_polynomial.as_ref().map(|_| "[quasi_polynomial]"),
@@ -176,21 +228,114 @@ impl Problem {
                 },
             });
         }
-        let kind = if let Some(qp) = raw.quasi_polynomial {
-            ProblemKind::QuasiPolynomial(parse_quasi_polynomial(qp, &invalid)?)
-        } else if let Some(ls) = raw.linear_system {
-            ProblemKind::LinearSystem(parse_linear_system(ls, &invalid)?)
-        } else if let Some(r) = raw.resonator {
-            ProblemKind::Resonator(parse_resonator(r, &invalid)?)
+        let kind = if let Some(qp) = &raw.quasi_polynomial {
+            ProblemKind::QuasiPolynomial(parse_quasi_polynomial(qp, &ev, &invalid)?)
+        } else if let Some(ls) = &raw.linear_system {
+            ProblemKind::LinearSystem(parse_linear_system(ls, &ev, &invalid)?)
+        } else if let Some(r) = &raw.resonator {
+            ProblemKind::Resonator(parse_resonator(r, &ev, &invalid)?)
         } else {
             unreachable!("exactly one section is present")
         };
-        let sim = raw.simulation.unwrap_or_default();
-        let simulation = parse_simulation(sim, &kind, &invalid)?;
+        let sim = raw.simulation.clone().unwrap_or_default();
+        let simulation = parse_simulation(&sim, &kind, &ev, &invalid)?;
         Ok(Problem {
             path: file,
             kind,
             simulation,
+            parameters,
+            raw,
+        })
+    }
+
+    /// The names `--vary` and `--x/--y` accept: the `[parameters]` table's, and for a
+    /// `[resonator]` also [`RESONATOR_PARAMETERS`].
+    pub fn parameter_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.parameters.names().map(str::to_string).collect();
+        if self.raw.resonator.is_some() {
+            for n in RESONATOR_PARAMETERS {
+                if !names.iter().any(|m| m == n) {
+                    names.push(n.to_string());
+                }
+            }
+        }
+        names
+    }
+
+    /// The same file with parameter `name` set to `value` (a `[parameters]` entry, the entries
+    /// defined from it re-evaluated; or a resonator's own field, see [`RESONATOR_PARAMETERS`]:
+    /// `wbar` and `freq_hz` replace each other).
+    ///
+    /// # Errors
+    /// [`ProblemError::UnknownParameter`] for a name that is neither; any error of the file at
+    /// the new value, naming its field (a delay that becomes negative, a division by zero).
+    pub fn with_parameter(&self, name: &str, value: f64) -> Result<Problem, ProblemError> {
+        self.with_parameters(&[(name, value)])
+    }
+
+    /// As [`Problem::with_parameter`], several at once.
+    ///
+    /// # Errors
+    /// As [`Problem::with_parameter`].
+    pub fn with_parameters(&self, values: &[(&str, f64)]) -> Result<Problem, ProblemError> {
+        let mut parameters = self.parameters.clone();
+        let mut raw: Option<RawFile> = None;
+        for &(name, value) in values {
+            if parameters.contains(name) {
+                parameters = parameters
+                    .with_value(name, value)
+                    .map_err(|e| expr_error(&self.path, &format!("parameters.{name}"), e))?;
+                continue;
+            }
+            let r = raw.get_or_insert_with(|| (*self.raw).clone());
+            let slot: Option<&mut Option<NumberOrExpr>> = match r.resonator.as_mut() {
+                None => None,
+                Some(res) => match name {
+                    "freq_hz" => {
+                        res.wbar = None;
+                        Some(&mut res.freq_hz)
+                    }
+                    "wbar" => {
+                        res.freq_hz = None;
+                        Some(&mut res.wbar)
+                    }
+                    "alpha" => Some(&mut res.alpha),
+                    other => res.params.slot(other),
+                },
+            };
+            match slot {
+                Some(slot) => *slot = Some(NumberOrExpr::Number(value)),
+                None => {
+                    return Err(ProblemError::UnknownParameter {
+                        file: self.path.clone(),
+                        name: name.into(),
+                        known: self.parameter_names().join(", "),
+                    })
+                }
+            }
+        }
+        let raw = raw.map_or_else(|| self.raw.clone(), std::sync::Arc::new);
+        Self::evaluate(raw, parameters, self.path.clone())
+    }
+
+    /// The root finders' problem: the checked expansion of `det M(s)` (over its budget or
+    /// overflowing: an error naming the section), and for a resonator its model's exact zero
+    /// root (`CoupledSystem::exact_zero_root`).
+    ///
+    /// # Errors
+    /// As [`Problem::quasi_polynomial`].
+    pub fn root_problem(&self) -> Result<RootProblem, ProblemError> {
+        let qp = self.quasi_polynomial()?;
+        Ok(match (&self.kind, self.linear_system()) {
+            (_, None) => RootProblem::from_quasi_polynomial(qp),
+            (ProblemKind::Resonator(c), Some(system)) => {
+                let p = RootProblem::from_system_with_expansion(system, qp);
+                match c.exact_zero_root() {
+                    Some(reason) => p.with_exact_zero_root(reason),
+                    None => p,
+                }
+            }
+            (_, Some(system)) => RootProblem::from_system_with_expansion(system, qp),
         })
     }
 
@@ -245,6 +390,45 @@ impl Problem {
 
 type Invalid<'a> = dyn Fn(String, String) -> ProblemError + 'a;
 
+fn expr_error(file: &Path, field: &str, e: ExprError) -> ProblemError {
+    let (field, message) = match &e {
+        ExprError::InField { field, source } => (field.clone(), source.to_string()),
+        other => (field.to_string(), other.to_string()),
+    };
+    ProblemError::Invalid {
+        file: file.to_path_buf(),
+        field,
+        message,
+    }
+}
+
+/// Evaluates number-or-expression fields against the parameters, errors naming the field.
+struct Eval<'a> {
+    params: &'a ExprParameters,
+    file: &'a Path,
+}
+
+impl Eval<'_> {
+    fn num(&self, field: &str, v: &NumberOrExpr) -> Result<f64, ProblemError> {
+        v.evaluate(field, self.params)
+            .map_err(|e| expr_error(self.file, field, e))
+    }
+
+    fn row(&self, field: &str, row: &[NumberOrExpr]) -> Result<Vec<f64>, ProblemError> {
+        row.iter()
+            .enumerate()
+            .map(|(i, v)| self.num(&format!("{field}[{i}]"), v))
+            .collect()
+    }
+
+    fn rows(&self, field: &str, rows: &[Vec<NumberOrExpr>]) -> Result<Vec<Vec<f64>>, ProblemError> {
+        rows.iter()
+            .enumerate()
+            .map(|(i, r)| self.row(&format!("{field}[{i}]"), r))
+            .collect()
+    }
+}
+
 fn finite(field: &str, value: f64, invalid: &Invalid<'_>) -> Result<(), ProblemError> {
     if value.is_finite() {
         Ok(())
@@ -257,9 +441,14 @@ fn finite(field: &str, value: f64, invalid: &Invalid<'_>) -> Result<(), ProblemE
 }
 
 fn parse_quasi_polynomial(
-    raw: RawQuasiPolynomial,
+    raw: &RawQuasiPolynomial,
+    ev: &Eval<'_>,
     invalid: &Invalid<'_>,
 ) -> Result<QuasiPolynomial, ProblemError> {
+    let raw = QpValues {
+        delays: ev.row("quasi_polynomial.delays", &raw.delays)?,
+        coefficients: ev.rows("quasi_polynomial.coefficients", &raw.coefficients)?,
+    };
     if raw.delays.is_empty() {
         return Err(invalid(
             "quasi_polynomial.delays".into(),
@@ -294,6 +483,11 @@ fn parse_quasi_polynomial(
     }
     QuasiPolynomial::new(raw.delays, raw.coefficients)
         .map_err(|e| invalid("quasi_polynomial".into(), e.to_string()))
+}
+
+struct QpValues {
+    delays: Vec<f64>,
+    coefficients: Vec<Vec<f64>>,
 }
 
 fn parse_matrix(
@@ -332,10 +526,16 @@ fn parse_matrix(
 }
 
 fn parse_linear_system(
-    raw: RawLinearSystem,
+    raw: &RawLinearSystem,
+    ev: &Eval<'_>,
     invalid: &Invalid<'_>,
 ) -> Result<LinearDelaySystem, ProblemError> {
-    let a0 = parse_matrix(&raw.a0, "linear_system.a0", None, invalid)?;
+    let a0 = parse_matrix(
+        &ev.rows("linear_system.a0", &raw.a0)?,
+        "linear_system.a0",
+        None,
+        invalid,
+    )?;
     let n = a0.nrows();
     if n > spectral::linear_system::MAX_EXPANSION_DIM {
         return Err(invalid(
@@ -349,23 +549,22 @@ fn parse_linear_system(
     let mut delayed = Vec::with_capacity(raw.delayed.len());
     for (k, d) in raw.delayed.iter().enumerate() {
         let field = format!("linear_system.delayed[{k}].tau");
-        finite(&field, d.tau, invalid)?;
-        if d.tau <= 0.0 {
+        let tau = ev.num(&field, &d.tau)?;
+        finite(&field, tau, invalid)?;
+        if tau <= 0.0 {
             return Err(invalid(
                 field,
-                format!(
-                    "delay {} must be positive (a term without delay belongs in a0)",
-                    d.tau
-                ),
+                format!("delay {tau} must be positive (a term without delay belongs in a0)"),
             ));
         }
+        let a_field = format!("linear_system.delayed[{k}].a");
         let matrix = parse_matrix(
-            &d.a,
+            &ev.rows(&a_field, &d.a)?,
             &format!("linear_system.delayed[{k}].a"),
             Some(n),
             invalid,
         )?;
-        delayed.push(DelayedTerm { tau: d.tau, matrix });
+        delayed.push(DelayedTerm { tau, matrix });
     }
     LinearDelaySystem::new(a0, delayed).map_err(|e| invalid("linear_system".into(), e.to_string()))
 }
@@ -395,13 +594,42 @@ fn model_error(field_prefix: &str, e: ModelError, invalid: &Invalid<'_>) -> Prob
 }
 
 fn parse_resonator(
-    raw: RawResonator,
+    raw: &RawResonator,
+    ev: &Eval<'_>,
     invalid: &Invalid<'_>,
 ) -> Result<CoupledSystem, ProblemError> {
-    raw.params
+    let mut params = Parameters::TABLE_1;
+    let rp = &raw.params;
+    for (name, slot, target) in [
+        ("k_a", &rp.k_a, &mut params.k_a),
+        ("b_a", &rp.b_a, &mut params.b_a),
+        ("j_a", &rp.j_a, &mut params.j_a),
+        ("k_1", &rp.k_1, &mut params.k_1),
+        ("b_1", &rp.b_1, &mut params.b_1),
+        ("j_1", &rp.j_1, &mut params.j_1),
+    ] {
+        if let Some(v) = slot {
+            *target = ev.num(&format!("resonator.params.{name}"), v)?;
+        }
+    }
+    let freq_hz = raw
+        .freq_hz
+        .as_ref()
+        .map(|v| ev.num("resonator.freq_hz", v))
+        .transpose()?;
+    let wbar = raw
+        .wbar
+        .as_ref()
+        .map(|v| ev.num("resonator.wbar", v))
+        .transpose()?;
+    let alpha = match &raw.alpha {
+        None => 1.0,
+        Some(v) => ev.num("resonator.alpha", v)?,
+    };
+    params
         .validate()
         .map_err(|e| model_error("resonator", e, invalid))?;
-    let omega = match (raw.freq_hz, raw.wbar) {
+    let omega = match (freq_hz, wbar) {
         (Some(f), None) => {
             finite("resonator.freq_hz", f, invalid)?;
             if f <= 0.0 {
@@ -420,7 +648,7 @@ fn parse_resonator(
                     format!("normalised frequency {wbar} must be positive"),
                 ));
             }
-            wbar * raw.params.natural_frequency()
+            wbar * params.natural_frequency()
         }
         _ => {
             return Err(invalid(
@@ -429,9 +657,14 @@ fn parse_resonator(
             ))
         }
     };
-    let tuning = tuning::tune(&raw.params, raw.variant, omega, raw.alpha, raw.branch)
-        .map_err(|e| model_error("resonator", e, invalid))?;
-    let system = CoupledSystem::new(raw.params, tuning);
+    let tuning = tuning::tune(&params, raw.variant, omega, alpha, raw.branch).map_err(|e| match e {
+        ModelError::NegativeDelayBranch { .. } => ProblemError::NoDelayBranch {
+            file: ev.file.to_path_buf(),
+            message: e.to_string(),
+        },
+        e => model_error("resonator", e, invalid),
+    })?;
+    let system = CoupledSystem::new(params, tuning);
     // Finite parameters can still give overflowing matrix entries (b_1 = 1e308).
     system
         .try_linear_system()
@@ -440,11 +673,17 @@ fn parse_resonator(
 }
 
 fn parse_simulation(
-    raw: RawSimulation,
+    raw: &RawSimulation,
     kind: &ProblemKind,
+    ev: &Eval<'_>,
     invalid: &Invalid<'_>,
 ) -> Result<SimulationSettings, ProblemError> {
-    if let Some(history) = &raw.history {
+    let history = raw
+        .history
+        .as_ref()
+        .map(|h| ev.row("simulation.history", h))
+        .transpose()?;
+    if let Some(history) = &history {
         let dim = match kind {
             ProblemKind::QuasiPolynomial(_) => {
                 return Err(invalid(
@@ -465,9 +704,10 @@ fn parse_simulation(
             finite(&format!("simulation.history[{i}]"), v, invalid)?;
         }
     }
-    let forcing_amplitude = match raw.forcing_amplitude {
+    let forcing_amplitude = match &raw.forcing_amplitude {
         None => 1.0,
         Some(f) => {
+            let f = ev.num("simulation.forcing_amplitude", f)?;
             if !matches!(kind, ProblemKind::Resonator(_)) {
                 return Err(invalid(
                     "simulation.forcing_amplitude".into(),
@@ -479,7 +719,7 @@ fn parse_simulation(
         }
     };
     Ok(SimulationSettings {
-        history: raw.history,
+        history,
         forcing_amplitude,
     })
 }
