@@ -103,6 +103,22 @@ pub struct IntervalEnd {
     pub brent_evaluations: u64,
 }
 
+impl IntervalEnd {
+    /// The engine's form of this end (`value` is `wbar`).
+    pub fn to_end(&self) -> engine::End {
+        engine::End {
+            value: self.wbar,
+            kind: self.kind,
+            bracket: self.bracket,
+            crossing_root: self.crossing_root,
+            checks: self.checks.clone(),
+            confirmed: self.confirmed,
+            jump: self.jump,
+            brent_evaluations: self.brent_evaluations,
+        }
+    }
+}
+
 impl From<engine::End> for IntervalEnd {
     fn from(e: engine::End) -> Self {
         IntervalEnd {

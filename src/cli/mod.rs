@@ -8,9 +8,13 @@
 //! (`dde roots ... | head -1`) is not an error: the command stops quietly with status 0, as the
 //! reader asked for no more.
 
+mod chart;
+mod merge;
+mod plot;
 mod roots;
 mod show;
 mod simulate;
+mod study;
 mod sweep;
 mod tune;
 
@@ -99,6 +103,11 @@ enum Command {
     /// The certified spectral abscissa over a range of tuned frequencies, and the stable
     /// intervals with refined ends.
     Sweep(sweep::SweepArgs),
+    /// A stability chart in two parameters of a problem file: certified abscissa on a grid and
+    /// the boundary curves traced by continuation.
+    Chart(chart::ChartArgs),
+    /// Join the parts of a sharded sweep or chart into the unsharded run's JSON.
+    Merge(merge::MergeArgs),
 }
 
 /// Runs the command line with the process arguments, stdout and stderr.
@@ -146,6 +155,8 @@ where
         }
         Command::Simulate(args) => simulate::run(&args, out).map(|()| String::new()),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Chart(args) => chart::run(&args),
+        Command::Merge(args) => merge::run(&args),
     };
     let written = result.and_then(|text| {
         if !text.is_empty() {

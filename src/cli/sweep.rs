@@ -1,25 +1,44 @@
-//! `dde sweep`: the certified spectral abscissa over a range of tuned frequencies, and the stable
-//! intervals with refined ends confirmed by both methods.
+//! `dde sweep`: the certified spectral abscissa along one parameter of a problem file
+//! (`FILE --vary NAME=MIN,MAX,POINTS`) or along the resonator's tuned frequency (`--variant`),
+//! the stable intervals with refined ends confirmed by both methods, and the crossings.
+
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 use serde_json::{json, Value};
 
+use super::study::{
+    check_names, crossings_json, end_json, member, parse_axis, read_problem, study_error,
+    sweep_json, Progress,
+};
 use super::tune::parameters_with_overrides;
 use super::{fmt_num, CliError};
 use crate::error::Error;
-use crate::stability::AbscissaMethod;
-use crate::sweep::{sweep_with_options, EndKind, IntervalEnd, Side, SweepOptions};
+use crate::study::shard::{point_to_part, Shard};
+use crate::study::sweep as engine;
+use crate::sweep::{sweep_with_options, EndKind, IntervalEnd, SweepOptions};
 use crate::tuning::Variant;
 
 /// Arguments of `dde sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// classical, extended or passive.
+    /// The problem file (with --vary).
+    file: Option<PathBuf>,
+    /// NAME=MIN,MAX,POINTS: the parameter of FILE to vary, and its grid.
+    #[arg(long, allow_hyphen_values = true)]
+    vary: Option<String>,
+    /// K/N: compute only the K-th of N interleaved parts (1-based); join them with `dde merge`.
     #[arg(long)]
-    variant: Variant,
-    /// MIN,MAX,POINTS of the normalised frequency wbar = w / sqrt(k_a/J_a).
+    shard: Option<String>,
+    /// No progress bar.
     #[arg(long)]
-    wbar: String,
+    quiet: bool,
+    /// classical, extended or passive (the resonator's shorthand, without FILE).
+    #[arg(long)]
+    variant: Option<Variant>,
+    /// MIN,MAX,POINTS of the normalised frequency wbar = w / sqrt(k_a/J_a) (with --variant).
+    #[arg(long)]
+    wbar: Option<String>,
     /// Tuning parameter alpha of the extended DR.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     alpha: f64,
@@ -67,13 +86,6 @@ fn parse_range(text: &str) -> Result<(f64, f64, usize), CliError> {
     Ok((min, max, points))
 }
 
-fn method_name(m: AbscissaMethod) -> &'static str {
-    match m {
-        AbscissaMethod::Spectral => "spectral",
-        AbscissaMethod::Qpmr => "qpmr",
-    }
-}
-
 fn kind_name(k: EndKind) -> &'static str {
     match k {
         EndKind::Crossing => "crossing",
@@ -81,25 +93,6 @@ fn kind_name(k: EndKind) -> &'static str {
         EndKind::BranchEnd => "branch_end",
         EndKind::Uncertified => "uncertified_neighbour",
     }
-}
-
-fn end_json(e: &IntervalEnd) -> Value {
-    json!({
-        "wbar": e.wbar,
-        "kind": kind_name(e.kind),
-        "bracket": [e.bracket.0, e.bracket.1],
-        "crossing_root": e.crossing_root.map(|r| json!({"re": r.re, "im": r.im})),
-        "confirmed": e.confirmed,
-        "jump": e.jump.map(|(a, b)| json!({"inside": a, "outside": b})),
-        "brent_evaluations": e.brent_evaluations,
-        "checks": e.checks.iter().map(|c| json!({
-            "method": method_name(c.method),
-            "side": match c.side { Side::Inside => "inside", Side::Outside => "outside" },
-            "wbar": c.value,
-            "abscissa": c.abscissa,
-            "certified": c.certified,
-        })).collect::<Vec<_>>(),
-    })
 }
 
 fn end_text(e: &IntervalEnd) -> String {
@@ -118,22 +111,144 @@ fn end_text(e: &IntervalEnd) -> String {
 }
 
 pub(crate) fn run(args: &SweepArgs) -> Result<String, CliError> {
+    match (&args.file, &args.vary, args.variant, &args.wbar) {
+        (Some(file), Some(vary), None, None) => run_vary(args, file, vary),
+        (None, None, Some(variant), Some(wbar)) => run_variant(args, variant, wbar),
+        (Some(_), None, _, _) => Err(CliError::input("FILE needs --vary NAME=MIN,MAX,POINTS")),
+        (None, Some(_), _, _) => Err(CliError::input("--vary needs a problem FILE")),
+        (None, None, Some(_), None) => Err(CliError::input("--variant needs --wbar MIN,MAX,POINTS")),
+        (None, None, None, _) => Err(CliError::input(
+            "give a problem FILE with --vary NAME=MIN,MAX,POINTS, or --variant V --wbar MIN,MAX,POINTS",
+        )),
+        _ => Err(CliError::input(
+            "FILE --vary and --variant --wbar are two forms of sweep: give one",
+        )),
+    }
+}
+
+fn options(args: &SweepArgs) -> SweepOptions {
+    SweepOptions {
+        chunk_size: args.chunk.max(1),
+        warm_start: !args.cold,
+        ..SweepOptions::default()
+    }
+}
+
+/// The part of a sharded sweep: its points and what `merge` needs to finish the study.
+pub(crate) fn sweep_part(
+    shard: Shard,
+    file: &Path,
+    text: &str,
+    vary: &str,
+    options: &SweepOptions,
+    points: &[(usize, engine::Point)],
+) -> Value {
+    json!({
+        "dde_part": "sweep",
+        "shard": [shard.k, shard.n],
+        "file": file.display().to_string(),
+        "problem": text,
+        "args": {"vary": vary, "chunk": options.chunk_size, "cold": !options.warm_start},
+        "points": points.iter().map(|(i, p)| point_to_part(*i, p)).collect::<Vec<_>>(),
+    })
+}
+
+fn run_vary(args: &SweepArgs, file: &Path, vary: &str) -> Result<String, CliError> {
+    if !args.params.is_empty() {
+        return Err(CliError::input("--param belongs to --variant; a FILE sets its own parameters"));
+    }
+    let (text, problem) = read_problem(file)?;
+    let axis = parse_axis("--vary", vary)?;
+    check_names(&problem, &[axis.name.as_str()])?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(CliError::input)?;
+    let options = options(args);
+    let family = |v: f64| member(&problem, &[(axis.name.as_str(), v)]);
+    let indices: Vec<usize> = (0..axis.points)
+        .filter(|i| shard.is_none_or(|s| s.owns(i / options.chunk_size)))
+        .collect();
+    let progress = Progress::new(indices.len() as u64, args.quiet, "sweep");
+    let points = engine::points(
+        &family,
+        axis.min,
+        axis.max,
+        axis.points,
+        &indices,
+        &options,
+        &|n| progress.inc(n),
+    )
+    .map_err(study_error)?;
+    drop(progress);
+    if let Some(shard) = shard {
+        let indexed: Vec<(usize, engine::Point)> = indices.into_iter().zip(points).collect();
+        return Ok(sweep_part(shard, file, &text, vary, &options, &indexed).to_string());
+    }
+    let s = engine::finish(&family, points, &options).map_err(study_error)?;
+    if args.json {
+        return Ok(sweep_json(&file.display().to_string(), &axis, &s).to_string());
+    }
+    let mut out = vec![format!(
+        "{}: {} points in {} [{}, {}]",
+        file.display(),
+        axis.points,
+        axis.name,
+        fmt_num(axis.min),
+        fmt_num(axis.max)
+    )];
+    out.push(format!(
+        "{:>14} {:>14} {:>9} {:>9}",
+        axis.name, "abscissa", "stable", "certified"
+    ));
+    for p in &s.points {
+        let a = p
+            .abscissa
+            .map_or("no member".to_string(), |a| format!("{a:.6}"));
+        let st = p.stable.map_or("?", |b| if b { "yes" } else { "no" });
+        out.push(format!("{:>14.6} {a:>14} {st:>9} {:>9}", p.value, p.certified));
+    }
+    out.push(String::new());
+    if s.stable_intervals.is_empty() {
+        out.push("no stable interval".into());
+    }
+    for (k, i) in s.stable_intervals.iter().enumerate() {
+        out.push(format!(
+            "stable interval {}: [{:.9}, {:.9}] ({} .. {})",
+            k + 1,
+            i.lo.value,
+            i.hi.value,
+            kind_name(i.lo.kind).replace('_', " "),
+            kind_name(i.hi.kind).replace('_', " ")
+        ));
+    }
+    for c in &s.crossings {
+        out.push(format!(
+            "crossing at {} = {:.9}: omega = {} ({}), {}{}",
+            axis.name,
+            c.value,
+            fmt_num(c.omega),
+            if c.omega > 0.0 { "a Hopf pair" } else { "a real root" },
+            if c.direction > 0 { "destabilising" } else { "stabilising" },
+            if c.confirmed { "" } else { ", NOT confirmed by both methods" }
+        ));
+    }
+    Ok(out.join("\n"))
+}
+
+fn run_variant(args: &SweepArgs, variant: Variant, wbar: &str) -> Result<String, CliError> {
+    if args.shard.is_some() {
+        return Err(CliError::input("--shard applies to FILE --vary (and chart), not to --variant"));
+    }
     let params = parameters_with_overrides(&args.params)?;
-    let (min, max, points) = parse_range(&args.wbar)?;
+    let (min, max, points) = parse_range(wbar)?;
     if args.branch == 0 {
         return Err(CliError::input("--branch must be at least 1"));
     }
     if !args.alpha.is_finite() {
         return Err(CliError::input("--alpha must be finite"));
     }
-    let options = SweepOptions {
-        chunk_size: args.chunk.max(1),
-        warm_start: !args.cold,
-        ..SweepOptions::default()
-    };
+    let options = options(args);
     let s = sweep_with_options(
         &params,
-        args.variant,
+        variant,
         args.alpha,
         args.branch,
         min,
@@ -170,8 +285,9 @@ pub(crate) fn run(args: &SweepArgs) -> Result<String, CliError> {
             "points": pts,
             "stable_intervals": s.stable_intervals.iter().map(|i| i.bounds()).collect::<Vec<_>>(),
             "interval_ends": s.stable_intervals.iter()
-                .map(|i| json!({"lo": end_json(&i.lo), "hi": end_json(&i.hi)}))
+                .map(|i| json!({"lo": end_json(&i.lo.to_end(), "wbar"), "hi": end_json(&i.hi.to_end(), "wbar")}))
                 .collect::<Vec<_>>(),
+            "crossings": crossings_json(&s.crossings),
             "stats": {
                 "points_wall_time_s": s.stats.points_s,
                 "refine_wall_time_s": s.stats.refine_s,
