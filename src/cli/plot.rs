@@ -28,15 +28,15 @@ pub(crate) fn check_extension(out: &Path) -> Result<(), CliError> {
     }
 }
 
-/// Blue (`-r`) - white (0) - red (`r`), saturating; grey for NaN.
-fn diverging(v: f64, r: f64) -> RGBColor {
+/// Blue (`-r_neg`) - white (0) - red (`r_pos`), saturating; grey for NaN.
+fn diverging(v: f64, r_neg: f64, r_pos: f64) -> RGBColor {
     if !v.is_finite() {
         return RGBColor(170, 170, 170);
     }
     let (t, end) = if v < 0.0 {
-        ((-v / r).clamp(0.0, 1.0), (33.0, 102.0, 172.0))
+        ((-v / r_neg).clamp(0.0, 1.0), (33.0, 102.0, 172.0))
     } else {
-        ((v / r).clamp(0.0, 1.0), (178.0, 24.0, 43.0))
+        ((v / r_pos).clamp(0.0, 1.0), (178.0, 24.0, 43.0))
     };
     let mix = |a: f64| (255.0 + (a - 255.0) * t).round() as u8;
     RGBColor(mix(end.0), mix(end.1), mix(end.2))
@@ -55,18 +55,17 @@ where
         .filter(|p| p.certified)
         .filter_map(|p| p.abscissa)
         .collect();
-    // Colour scale: symmetric, the 95th percentile of |abscissa| (a few huge values would wash
-    // out the rest).
-    let mut mags: Vec<f64> = values.iter().map(|v| v.abs()).collect();
-    mags.sort_by(f64::total_cmp);
-    let r = mags
-        .get(mags.len().saturating_sub(1) * 95 / 100)
-        .copied()
-        .filter(|v| *v > 0.0)
-        .unwrap_or(1.0);
+    // Colour scales: the 95th percentile of each sign's magnitudes (a few huge values would
+    // wash out the rest).
+    let scale = |sign: f64| {
+        let mut m: Vec<f64> = values.iter().map(|v| v * sign).filter(|v| *v > 0.0).collect();
+        m.sort_by(f64::total_cmp);
+        m.get(m.len().saturating_sub(1) * 95 / 100).copied().unwrap_or(1.0)
+    };
+    let (r_neg, r_pos) = (scale(-1.0), scale(1.0));
     let mut chart = ChartBuilder::on(&root)
         .caption(
-            format!("spectral abscissa (blue < 0 < red, clipped at +-{r:.3}); black: traced boundaries"),
+            format!("spectral abscissa (blue to -{r_neg:.3}, red to {r_pos:.3}); black: traced boundaries"),
             ("sans-serif", 20),
         )
         .margin(15)
@@ -95,7 +94,7 @@ where
             let x1 = (p.value + hx).min(c.x.max);
             let y0 = (yv - hy).max(c.y.min);
             let y1 = (yv + hy).min(c.y.max);
-            Rectangle::new([(x0, y0), (x1, y1)], diverging(v, r).filled())
+            Rectangle::new([(x0, y0), (x1, y1)], diverging(v, r_neg, r_pos).filled())
         })
     });
     chart.draw_series(cells).map_err(e)?;

@@ -41,7 +41,10 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 use spectral::roots::{count_roots, ArgumentOptions, Region};
 
-use crate::study::chart::{Axis, Family2};
+use crate::study::chart::{Axis, Family2, Seed};
+
+/// Newton steps below this (in units of the box) that stop decreasing are at the rounding floor.
+const NEWTON_FLOOR: f64 = 1e-10;
 
 /// Options of the tracing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -167,24 +170,33 @@ impl Curve<'_> {
     }
 
     /// Newton on `(F(u), g(u)) = 0`, `g` linear: `g(u) = a . u - b`.
+    /// Converged when the step is at rounding level, or has stopped decreasing below
+    /// [`NEWTON_FLOOR`] (the rounding of `h` itself, e.g. of an expanded determinant).
     fn newton(&self, mut u: Vector3<f64>, a: Vector3<f64>, b: f64) -> Option<(Vector3<f64>, usize)> {
+        let mut previous = f64::INFINITY;
         for it in 0..30 {
             let (f, [r1, r2]) = self.eval(&u)?;
             let m = Matrix3::from_rows(&[r1.transpose(), r2.transpose(), a.transpose()]);
             let rhs = Vector3::new(f[0], f[1], a.dot(&u) - b);
             let du = m.lu().solve(&rhs)?;
+            let step = du.norm();
+            if step < NEWTON_FLOOR && step > 0.5 * previous {
+                // Stagnating at the rounding floor: the last iterate is as good as it gets.
+                return Some((u, it + 1));
+            }
             u -= du;
             if !u.iter().all(|v| v.is_finite()) {
                 return None;
             }
-            if du.norm() < 1e-14 * (1.0 + u.norm()) {
+            if step < 1e-14 * (1.0 + u.norm()) {
                 return Some((u, it + 1));
             }
-            if it > 6 && du.norm() > 1e-10 {
+            if it > 8 && step > 1e-8 {
                 return None;
             }
+            previous = step;
         }
-        None
+        (previous < NEWTON_FLOOR).then_some((u, 30))
     }
 
     fn tangent(&self, u: &Vector3<f64>, previous: Option<&Vector3<f64>>) -> Option<Vector3<f64>> {
@@ -320,25 +332,30 @@ fn distance_to_polyline(p: &Vector3<f64>, line: &[Vector3<f64>]) -> f64 {
     best
 }
 
-/// Traces the curves through `seeds` (`[x, y, omega_guess]`, in order), skipping seeds on a
-/// curve already traced (see the module docs).
+/// Traces the curves through `seeds` (in order), skipping seeds on a curve already traced (see
+/// the module docs).
 pub fn trace_all(
     family: &dyn Family2,
     x: &Axis,
     y: &Axis,
-    seeds: &[[f64; 3]],
+    seeds: &[Seed],
     opts: &TraceOptions,
 ) -> Vec<Boundary> {
     let mut traced: Vec<(CurveKind, f64, Vec<Vector3<f64>>, bool)> = Vec::new();
     let lx = x.max - x.min;
     let ly = y.max - y.min;
     for seed in seeds {
-        let kinds = if seed[2] > 1e-6 {
-            [CurveKind::Hopf, CurveKind::Real]
-        } else {
-            [CurveKind::Real, CurveKind::Hopf]
-        };
-        for kind in kinds {
+        let seed_along = seed.along;
+        let mut attempts: Vec<(CurveKind, f64)> = Vec::with_capacity(4);
+        for &omega in &seed.omegas {
+            if omega > 1e-6 {
+                attempts.push((CurveKind::Hopf, omega));
+            }
+        }
+        attempts.push((CurveKind::Real, 0.0));
+        let (sx, sy) = (seed.x, seed.y);
+        for (kind, omega) in attempts {
+            let seed = [sx, sy, omega];
             let w = seed[2].max(1.0);
             let u0 = Vector3::new((seed[0] - x.min) / lx, (seed[1] - y.min) / ly, seed[2] / w);
             let scale = family
@@ -358,8 +375,10 @@ pub fn trace_all(
                 w,
                 scale,
             };
-            // Solve on the curve along the row (y fixed).
-            let Some((start, _)) = curve.newton(u0, Vector3::new(0.0, 1.0, 0.0), u0[1]) else {
+            // Solve on the curve along the seed's row or column (the other coordinate fixed).
+            let mut fixed = Vector3::zeros();
+            fixed[1 - seed_along] = 1.0;
+            let Some((start, _)) = curve.newton(u0, fixed, u0[1 - seed_along]) else {
                 continue;
             };
             if !Curve::inside(&start) || (kind == CurveKind::Hopf && start[2] <= 1e-9) {
@@ -373,6 +392,11 @@ pub fn trace_all(
             });
             if known {
                 break;
+            }
+            // A seed solved onto the curve far from its grid cell belongs to another one.
+            let moved = (start - u0).component_mul(&Vector3::new(1.0, 1.0, 0.0)).norm();
+            if moved > 0.5 {
+                continue;
             }
             let Some(t0) = curve.tangent(&start, None) else {
                 continue;

@@ -109,32 +109,55 @@ pub fn grid_rows(
         .collect()
 }
 
-/// The seeds of the boundary tracing: for each pair of row neighbours with opposite certified
-/// verdicts, `(x_guess, y, omega_guess)` from the point whose abscissa is nearer zero.
-pub fn seeds(x: &Axis, y: &Axis, rows: &[Row]) -> Vec<[f64; 3]> {
+/// A starting guess for the tracing: where the abscissa changes sign between two grid
+/// neighbours, and the frequency of the rightmost root there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Seed {
+    /// `x` (interpolated where the abscissa vanishes when `along` is 0).
+    pub x: f64,
+    /// `y` (interpolated when `along` is 1).
+    pub y: f64,
+    /// `|Im|` of the rightmost roots of the two neighbours, the unstable one's first (the
+    /// rightmost pair can change between the neighbours; the one that crossed is usually the
+    /// unstable side's).
+    pub omegas: [f64; 2],
+    /// The coordinate the neighbours differ in (0: a row pair, 1: a column pair); the other is
+    /// held fixed when the seed is solved onto the curve.
+    pub along: usize,
+}
+
+fn seed_between(a: &Point, b: &Point, pa: f64, pb: f64) -> Option<(f64, [f64; 2])> {
+    let (sa, sb) = (a.stable?, b.stable?);
+    if sa == sb {
+        return None;
+    }
+    let (aa, ab) = (a.abscissa?, b.abscissa?);
+    let t = (aa / (aa - ab)).clamp(0.0, 1.0);
+    let (unstable, stable) = if sa { (b, a) } else { (a, b) };
+    let omega = |p: &Point| p.rightmost.map_or(0.0, |r: Complex64| r.im.abs());
+    Some((pa + t * (pb - pa), [omega(unstable), omega(stable)]))
+}
+
+/// The seeds of the boundary tracing: each pair of grid neighbours (along a row, then along a
+/// column) with opposite certified verdicts; rows must be complete and in order.
+pub fn seeds(x: &Axis, y: &Axis, rows: &[Row]) -> Vec<Seed> {
     let mut out = Vec::new();
     for row in rows {
         let yv = y.value(row.index);
         for w in row.points.windows(2) {
-            let (a, b) = (&w[0], &w[1]);
-            let (Some(sa), Some(sb)) = (a.stable, b.stable) else {
-                continue;
-            };
-            if sa == sb {
-                continue;
+            if let Some((xv, omegas)) = seed_between(&w[0], &w[1], w[0].value, w[1].value) {
+                out.push(Seed { x: xv, y: yv, omegas, along: 0 });
             }
-            let (Some(aa), Some(ab)) = (a.abscissa, b.abscissa) else {
-                continue;
-            };
-            // The abscissa changes sign: interpolate where it vanishes.
-            let t = (aa / (aa - ab)).clamp(0.0, 1.0);
-            let xg = a.value + t * (b.value - a.value);
-            let near = if aa.abs() < ab.abs() { a } else { b };
-            let omega = near.rightmost.map_or(0.0, |r: Complex64| r.im.abs());
-            out.push([xg, yv, omega]);
         }
     }
-    let _ = x;
+    for pair in rows.windows(2) {
+        let (y0, y1) = (y.value(pair[0].index), y.value(pair[1].index));
+        for (i, (a, b)) in pair[0].points.iter().zip(&pair[1].points).enumerate() {
+            if let Some((yv, omegas)) = seed_between(a, b, y0, y1) {
+                out.push(Seed { x: x.value(i), y: yv, omegas, along: 1 });
+            }
+        }
+    }
     out
 }
 
