@@ -5,10 +5,13 @@ use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::brent::BrentOpt;
 use rayon::prelude::*;
 use torsional_dr::stability::AbscissaMethod;
-use torsional_dr::sweep::{abscissa_at, grid, sweep, sweep_with_options, Sweep, SweepOptions};
+use torsional_dr::study::boundary::TraceOptions;
+use torsional_dr::study::chart::{chart, Axis};
+use torsional_dr::sweep::{
+    abscissa_at, grid, problem_at, sweep, sweep_with_options, Sweep, SweepOptions,
+};
 use torsional_dr::{Parameters, Variant};
 
-use crate::contour::zero_contour;
 use crate::plot::{Band, Figure, HeatMap, LegendPos, Panel, Series};
 use crate::FigureError;
 
@@ -162,36 +165,39 @@ fn edges(a: f64, b: f64, n: usize) -> Vec<f64> {
     (0..=n).map(|i| a + (b - a) * i as f64 / n as f64).collect()
 }
 
-/// The extended DR over `(wbar, alpha)` in `[0.3, 3] x [0, 2]`, 60 x 40 cells.
+/// The extended DR over `(wbar, alpha)` in `[0.3, 3] x [0, 2]`, 60 x 40 cells: one call of
+/// [`chart`] (what `dde chart` computes) at the cell centres, its traced boundaries drawn.
 pub fn stability_chart() -> Result<Figure, FigureError> {
     let p = Parameters::TABLE_1;
     let (nx, ny) = (60, 40);
     let x_edges = edges(WBAR_MIN, WBAR_MAX, nx);
     let y_edges = edges(0.0, 2.0, ny);
-    let xc: Vec<f64> = x_edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
-    let yc: Vec<f64> = y_edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
-    let options = SweepOptions {
-        refine: false,
-        ..SweepOptions::default()
+    let centres = |e: &[f64], name: &str| Axis {
+        name: name.into(),
+        min: 0.5 * (e[0] + e[1]),
+        max: 0.5 * (e[e.len() - 2] + e[e.len() - 1]),
+        points: e.len() - 1,
     };
-    // One sweep per alpha row over the cell centres.
-    let rows: Vec<Vec<f64>> = yc
-        .par_iter()
-        .map(|&alpha| {
-            let s = sweep_with_options(
-                &p,
-                Variant::Extended,
-                alpha,
-                2,
-                xc[0],
-                xc[nx - 1],
-                nx,
-                &SweepOptions {
-                    chunk_size: nx,
-                    ..options
-                },
-            )?;
-            Ok(s.points
+    let family = |wbar: f64, alpha: f64| {
+        Ok(problem_at(&p, Variant::Extended, alpha, 2, wbar)?.ok())
+    };
+    let c = chart(
+        &family,
+        centres(&x_edges, "wbar"),
+        centres(&y_edges, "alpha"),
+        &SweepOptions {
+            refine: false,
+            ..SweepOptions::default()
+        },
+        &TraceOptions::default(),
+        &|_| {},
+    )
+    .map_err(|e: torsional_dr::Error| compute_error("stability_chart", e))?;
+    let rows: Vec<Vec<f64>> = c
+        .rows
+        .iter()
+        .map(|r| {
+            r.points
                 .iter()
                 .map(|q| {
                     if q.certified {
@@ -200,12 +206,16 @@ pub fn stability_chart() -> Result<Figure, FigureError> {
                         f64::NAN
                     }
                 })
-                .collect())
+                .collect()
         })
-        .collect::<Result<_, torsional_dr::Error>>()
-        .map_err(|e| compute_error("stability_chart", e))?;
+        .collect();
     let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-    let boundary = zero_contour(&xc, &yc, &flat);
+    // Every traced curve in one series, separated by NaN (a break in the line).
+    let mut boundary: Vec<(f64, f64)> = Vec::new();
+    for b in &c.boundaries {
+        boundary.extend(b.points.iter().map(|q| (q[0], q[1])));
+        boundary.push((f64::NAN, f64::NAN));
+    }
     let (lo, hi) = (-2.0, 2.0);
     let amax = flat.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let amin = flat.iter().copied().fold(f64::INFINITY, f64::min);
@@ -218,7 +228,7 @@ pub fn stability_chart() -> Result<Figure, FigureError> {
         x_range: Some((WBAR_MIN, WBAR_MAX)),
         y_range: Some((0.0, 2.0)),
         series: vec![
-            Series::line("stability boundary (abscissa = 0)", boundary, 6),
+            Series::line("boundaries: a root on the axis (traced)", boundary, 6),
             Series::dashed("alpha = 1 (the paper's choice)", alpha1, 4),
         ],
         notes: vec![format!(
