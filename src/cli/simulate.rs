@@ -7,6 +7,7 @@ use clap::Args;
 use integrators::{History, IntegratorError, IntegratorOptions, Output, SampleSink};
 use serde_json::json;
 
+use super::study::Progress;
 use super::{fmt_num, CliError};
 use crate::problem::{Problem, ProblemKind};
 use crate::simulation::{
@@ -44,7 +45,28 @@ pub struct SimulateArgs {
     /// Print a JSON summary (final state, counts).
     #[arg(long)]
     json: bool,
+    /// No progress bar (one is drawn on stderr only when it is a terminal).
+    #[arg(long)]
+    quiet: bool,
 }
+
+/// Passes samples on to `inner` and moves the progress bar to `t / t_end`.
+struct Progressed<'a, S> {
+    inner: S,
+    progress: &'a Progress,
+    t_end: f64,
+}
+
+impl<S: SampleSink> SampleSink for Progressed<'_, S> {
+    fn sample(&mut self, t: f64, x: &[f64], dx: &[f64]) -> Result<(), IntegratorError> {
+        self.progress
+            .set_position((t / self.t_end * PROGRESS_STEPS as f64) as u64);
+        self.inner.sample(t, x, dx)
+    }
+}
+
+/// Resolution of the simulation's progress bar.
+const PROGRESS_STEPS: u64 = 1000;
 
 /// A run that failed (blow-up, a step-size collapse, a fixed point that did not converge) exits
 /// with 1; everything decided by the input alone (including a step too small for the horizon:
@@ -204,22 +226,41 @@ fn finish(
             header.push_str(&format!(",x{j}"));
         }
         writeln!(out, "{header}").map_err(|e| CliError::output(&e))?;
-        let mut sink = CsvSink { out, error: None };
+        let progress = Progress::new(PROGRESS_STEPS, args.quiet, "simulate");
+        let mut sink = Progressed {
+            inner: CsvSink { out, error: None },
+            progress: &progress,
+            t_end: args.t_end,
+        };
         let result = simulate_into(dde, &args.method, &history, args.t_end, options, &mut sink);
-        if let Some(e) = sink.error {
+        progress.finish();
+        if let Some(e) = sink.inner.error {
             return Err(CliError::output(&e));
         }
         result.map_err(integrator_error)?;
         return Ok(());
     }
-    let mut sink = SummarySink {
-        samples: 0,
-        t: 0.0,
-        x: Vec::new(),
+    let progress = Progress::new(PROGRESS_STEPS, args.quiet, "simulate");
+    let mut progressed = Progressed {
+        inner: SummarySink {
+            samples: 0,
+            t: 0.0,
+            x: Vec::new(),
+        },
+        progress: &progress,
+        t_end: args.t_end,
     };
-    let (counts, method) =
-        simulate_into(dde, &args.method, &history, args.t_end, options, &mut sink)
-            .map_err(integrator_error)?;
+    let (counts, method) = simulate_into(
+        dde,
+        &args.method,
+        &history,
+        args.t_end,
+        options,
+        &mut progressed,
+    )
+    .map_err(integrator_error)?;
+    progress.finish();
+    let sink = progressed.inner;
     let wall = start.elapsed().as_secs_f64();
     let text = if args.json {
         json!({

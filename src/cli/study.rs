@@ -128,6 +128,19 @@ impl Progress {
         Progress(Some(bar))
     }
 
+    /// Removes the bar (also done on drop).
+    pub(crate) fn finish(&self) {
+        if let Some(b) = &self.0 {
+            b.finish_and_clear();
+        }
+    }
+
+    pub(crate) fn set_position(&self, pos: u64) {
+        if let Some(b) = &self.0 {
+            b.set_position(pos);
+        }
+    }
+
     pub(crate) fn inc(&self, n: u64) {
         if let Some(b) = &self.0 {
             b.inc(n);
