@@ -61,10 +61,22 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("chart");
     g.sample_size(10);
     g.bench_function("oscillator", |b| {
-        b.iter(|| black_box(run(&oscillator, axis("tau", 0.1, 20.0), axis("k", 0.01, 1.0))))
+        b.iter(|| {
+            black_box(run(
+                &oscillator,
+                axis("tau", 0.1, 20.0),
+                axis("k", 0.01, 1.0),
+            ))
+        })
     });
     g.bench_function("extended_dr", |b| {
-        b.iter(|| black_box(run(&extended, axis("wbar", 0.3, 3.0), axis("alpha", 0.0, 2.0))))
+        b.iter(|| {
+            black_box(run(
+                &extended,
+                axis("wbar", 0.3, 3.0),
+                axis("alpha", 0.0, 2.0),
+            ))
+        })
     });
     g.finish();
 }

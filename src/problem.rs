@@ -657,13 +657,14 @@ fn parse_resonator(
             ))
         }
     };
-    let tuning = tuning::tune(&params, raw.variant, omega, alpha, raw.branch).map_err(|e| match e {
-        ModelError::NegativeDelayBranch { .. } => ProblemError::NoDelayBranch {
-            file: ev.file.to_path_buf(),
-            message: e.to_string(),
-        },
-        e => model_error("resonator", e, invalid),
-    })?;
+    let tuning =
+        tuning::tune(&params, raw.variant, omega, alpha, raw.branch).map_err(|e| match e {
+            ModelError::NegativeDelayBranch { .. } => ProblemError::NoDelayBranch {
+                file: ev.file.to_path_buf(),
+                message: e.to_string(),
+            },
+            e => model_error("resonator", e, invalid),
+        })?;
     let system = CoupledSystem::new(params, tuning);
     // Finite parameters can still give overflowing matrix entries (b_1 = 1e308).
     system

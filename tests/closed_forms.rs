@@ -74,7 +74,10 @@ fn oscillator_stability_windows_in_tau_match_the_crossing_frequencies() {
         let (w, dir) = if (c.omega - wp).abs() < 1e-8 {
             (wp, 1)
         } else {
-            assert!((c.omega - wm).abs() < 1e-8, "{c:?}: omega+ {wp}, omega- {wm}");
+            assert!(
+                (c.omega - wm).abs() < 1e-8,
+                "{c:?}: omega+ {wp}, omega- {wm}"
+            );
             (wm, -1)
         };
         assert_eq!(c.direction, dir, "{c:?}");
@@ -86,9 +89,27 @@ fn oscillator_stability_windows_in_tau_match_the_crossing_frequencies() {
 
 #[test]
 fn hayes_chart_boundaries_are_the_closed_form_curves() {
-    let x = Axis { name: "a".into(), min: -2.0, max: 0.9, points: 30 };
-    let y = Axis { name: "b".into(), min: -3.0, max: 1.5, points: 30 };
-    let c = chart(&hayes, x, y, &SweepOptions::default(), &TraceOptions::default(), &|_| {}).unwrap();
+    let x = Axis {
+        name: "a".into(),
+        min: -2.0,
+        max: 0.9,
+        points: 30,
+    };
+    let y = Axis {
+        name: "b".into(),
+        min: -3.0,
+        max: 1.5,
+        points: 30,
+    };
+    let c = chart(
+        &hayes,
+        x,
+        y,
+        &SweepOptions::default(),
+        &TraceOptions::default(),
+        &|_| {},
+    )
+    .unwrap();
     // The grid verdict against the closed form (points near a boundary excepted).
     let mut real = 0;
     let mut hopf = 0;
@@ -115,17 +136,46 @@ fn hayes_chart_boundaries_are_the_closed_form_curves() {
             let on_edge = [e[0] + 2.0, e[0] - 0.9, e[1] + 3.0, e[1] - 1.5]
                 .iter()
                 .any(|d| d.abs() < 1e-9);
-            assert!(on_edge || (b.kind == CurveKind::Hopf && e[2] < 0.05), "{e:?}");
+            assert!(
+                on_edge || (b.kind == CurveKind::Hopf && e[2] < 0.05),
+                "{e:?}"
+            );
         }
     }
-    assert_eq!((real, hopf), (1, 1), "{:?}", c.boundaries.iter().map(|b| (b.kind, b.points.len())).collect::<Vec<_>>());
+    assert_eq!(
+        (real, hopf),
+        (1, 1),
+        "{:?}",
+        c.boundaries
+            .iter()
+            .map(|b| (b.kind, b.points.len()))
+            .collect::<Vec<_>>()
+    );
 }
 
 #[test]
 fn oscillator_chart_boundaries_satisfy_the_crossing_condition() {
-    let x = Axis { name: "tau".into(), min: 0.5, max: 12.0, points: 24 };
-    let y = Axis { name: "k".into(), min: 0.05, max: 0.9, points: 24 };
-    let c = chart(&oscillator, x, y, &SweepOptions::default(), &TraceOptions::default(), &|_| {}).unwrap();
+    let x = Axis {
+        name: "tau".into(),
+        min: 0.5,
+        max: 12.0,
+        points: 24,
+    };
+    let y = Axis {
+        name: "k".into(),
+        min: 0.05,
+        max: 0.9,
+        points: 24,
+    };
+    let c = chart(
+        &oscillator,
+        x,
+        y,
+        &SweepOptions::default(),
+        &TraceOptions::default(),
+        &|_| {},
+    )
+    .unwrap();
     assert!(!c.boundaries.is_empty());
     for b in &c.boundaries {
         assert_eq!(b.kind, CurveKind::Hopf);
@@ -135,7 +185,10 @@ fn oscillator_chart_boundaries_satisfy_the_crossing_condition() {
             let m = Complex64::new(1.0 - w * w, 2.0 * ZETA * w).norm();
             assert!((k - m).abs() < 1e-8, "{p:?}");
             let n = ((w * tau - crossing_phase(w)) / (2.0 * PI)).round();
-            assert!((w * tau - crossing_phase(w) - 2.0 * PI * n).abs() < 1e-8, "{p:?}");
+            assert!(
+                (w * tau - crossing_phase(w) - 2.0 * PI * n).abs() < 1e-8,
+                "{p:?}"
+            );
         }
     }
 }

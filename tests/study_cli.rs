@@ -30,15 +30,29 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn ok(out: &Output) -> &[u8] {
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // No progress bar when stderr is not a terminal.
-    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     &out.stdout
 }
 
 #[test]
 fn sweep_vary_finds_the_oscillator_crossings_of_the_closed_form() {
-    let out = dde(&["sweep", &example("delayed_feedback.toml"), "--vary", "tau=0.01,40,400", "--json"]);
+    let out = dde(&[
+        "sweep",
+        &example("delayed_feedback.toml"),
+        "--vary",
+        "tau=0.01,40,400",
+        "--json",
+    ]);
     let v: Value = serde_json::from_slice(ok(&out)).unwrap();
     assert_eq!(v["parameter"], "tau");
     let pts = v["points"].as_array().unwrap();
@@ -51,7 +65,8 @@ fn sweep_vary_finds_the_oscillator_crossings_of_the_closed_form() {
     let c = 1.0 - 2.0 * zeta * zeta;
     let d = (c * c - (1.0 - k * k)).sqrt();
     let (wp, wm) = ((c + d).sqrt(), (c - d).sqrt());
-    let phase = |w: f64| (-(-Complex64::new(1.0 - w * w, 2.0 * zeta * w)).arg()).rem_euclid(2.0 * PI);
+    let phase =
+        |w: f64| (-(-Complex64::new(1.0 - w * w, 2.0 * zeta * w)).arg()).rem_euclid(2.0 * PI);
     let crossings = v["crossings"].as_array().unwrap();
     assert!(crossings.len() >= 3);
     for cr in crossings {
@@ -60,7 +75,11 @@ fn sweep_vary_finds_the_oscillator_crossings_of_the_closed_form() {
             cr["omega"].as_f64().unwrap(),
             cr["direction"].as_i64().unwrap(),
         );
-        let (w, expected_dir) = if (omega - wp).abs() < 1e-8 { (wp, 1) } else { (wm, -1) };
+        let (w, expected_dir) = if (omega - wp).abs() < 1e-8 {
+            (wp, 1)
+        } else {
+            (wm, -1)
+        };
         assert!((omega - w).abs() < 1e-8, "{cr}");
         assert_eq!(dir, expected_dir, "{cr}");
         let n = ((tau * w - phase(w)) / (2.0 * PI)).round();
@@ -71,7 +90,13 @@ fn sweep_vary_finds_the_oscillator_crossings_of_the_closed_form() {
     assert_eq!(iv[0].as_f64(), Some(0.01));
     assert!((iv[1].as_f64().unwrap() - phase(wp) / wp).abs() < 1e-8);
     // The same problem as a first-order linear system gives the same crossings.
-    let out = dde(&["sweep", &example("delayed_feedback_system.toml"), "--vary", "tau=0.01,40,400", "--json"]);
+    let out = dde(&[
+        "sweep",
+        &example("delayed_feedback_system.toml"),
+        "--vary",
+        "tau=0.01,40,400",
+        "--json",
+    ]);
     let s: Value = serde_json::from_slice(ok(&out)).unwrap();
     let a = v["stable_intervals"].as_array().unwrap();
     let b = s["stable_intervals"].as_array().unwrap();
@@ -103,7 +128,11 @@ fn shards_merge_bit_for_bit(args: &[&str], name: &str) {
     let mut merge = vec!["merge"];
     merge.extend(parts.iter().map(String::as_str));
     let merged = dde(&merge);
-    assert_eq!(ok(&merged), &full[..], "{name}: merged output differs from the unsharded run");
+    assert_eq!(
+        ok(&merged),
+        &full[..],
+        "{name}: merged output differs from the unsharded run"
+    );
     // A missing part is bad input.
     let out = dde(&merge[..4]);
     assert_eq!(out.status.code(), Some(2));
@@ -113,7 +142,14 @@ fn shards_merge_bit_for_bit(args: &[&str], name: &str) {
 #[test]
 fn four_shards_of_a_sweep_merge_into_the_unsharded_output() {
     shards_merge_bit_for_bit(
-        &["sweep", &example("delayed_feedback.toml"), "--vary", "tau=0.01,30,150", "--chunk", "8"],
+        &[
+            "sweep",
+            &example("delayed_feedback.toml"),
+            "--vary",
+            "tau=0.01,30,150",
+            "--chunk",
+            "8",
+        ],
         "sweep",
     );
 }
@@ -121,14 +157,29 @@ fn four_shards_of_a_sweep_merge_into_the_unsharded_output() {
 #[test]
 fn four_shards_of_a_chart_merge_into_the_unsharded_output() {
     shards_merge_bit_for_bit(
-        &["chart", &example("hayes.toml"), "--x", "a=-2,0.9,25", "--y", "b=-3,1.5,22"],
+        &[
+            "chart",
+            &example("hayes.toml"),
+            "--x",
+            "a=-2,0.9,25",
+            "--y",
+            "b=-3,1.5,22",
+        ],
         "chart",
     );
 }
 
 #[test]
 fn chart_json_has_the_contract_fields_and_the_hayes_boundaries() {
-    let out = dde(&["chart", &example("hayes.toml"), "--x", "a=-2,0.9,30", "--y", "b=-3,1.5,20", "--json"]);
+    let out = dde(&[
+        "chart",
+        &example("hayes.toml"),
+        "--x",
+        "a=-2,0.9,30",
+        "--y",
+        "b=-3,1.5,20",
+        "--json",
+    ]);
     let v: Value = serde_json::from_slice(ok(&out)).unwrap();
     assert_eq!(v["x"]["name"], "a");
     assert_eq!(v["y"]["points"], 20);
@@ -142,7 +193,11 @@ fn chart_json_has_the_contract_fields_and_the_hayes_boundaries() {
         assert_eq!(b["closed"], false);
         assert_eq!(b["confirmed"], true);
         for p in b["points"].as_array().unwrap() {
-            let (a, bb, w) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap(), p[2].as_f64().unwrap());
+            let (a, bb, w) = (
+                p[0].as_f64().unwrap(),
+                p[1].as_f64().unwrap(),
+                p[2].as_f64().unwrap(),
+            );
             if b["kind"] == "real" {
                 assert!((a + bb).abs() < 1e-8);
             } else {
@@ -157,7 +212,16 @@ fn chart_plots_png_and_svg_and_a_resonator_chart_runs() {
     for ext in ["png", "svg"] {
         let path = tmp(&format!("hayes.{ext}"));
         let p = path.display().to_string();
-        let out = dde(&["chart", &example("hayes.toml"), "--x", "a=-2,0.9,12", "--y", "b=-3,1.5,12", "--plot", &p]);
+        let out = dde(&[
+            "chart",
+            &example("hayes.toml"),
+            "--x",
+            "a=-2,0.9,12",
+            "--y",
+            "b=-3,1.5,12",
+            "--plot",
+            &p,
+        ]);
         ok(&out);
         let bytes = std::fs::read(&path).unwrap();
         if ext == "png" {
@@ -165,11 +229,21 @@ fn chart_plots_png_and_svg_and_a_resonator_chart_runs() {
         } else {
             let text: String = String::from_utf8_lossy(&bytes).split_whitespace().collect();
             // The axes are labelled with the parameter names.
-            assert!(text.contains("<svg") && text.contains(">a</text>") && text.contains(">b</text>"));
+            assert!(
+                text.contains("<svg") && text.contains(">a</text>") && text.contains(">b</text>")
+            );
         }
     }
     // The resonator's own fields are parameters: the extended DR is stable at alpha = 1.
-    let out = dde(&["chart", &example("resonator.toml"), "--x", "wbar=0.5,2.5,8", "--y", "alpha=0.9,1.1,3", "--json"]);
+    let out = dde(&[
+        "chart",
+        &example("resonator.toml"),
+        "--x",
+        "wbar=0.5,2.5,8",
+        "--y",
+        "alpha=0.9,1.1,3",
+        "--json",
+    ]);
     let v: Value = serde_json::from_slice(ok(&out)).unwrap();
     for row in v["stable"].as_array().unwrap() {
         assert!(row.as_array().unwrap().iter().all(|s| s == true), "{row}");
@@ -215,17 +289,67 @@ fn bad_parameters_and_arguments_exit_2_naming_what_is_wrong() {
     }
     let osc = example("delayed_feedback.toml");
     for (args, expected) in [
-        (vec!["sweep", osc.as_str(), "--vary", "kk=0,1,10"], "unknown parameter `kk`"),
-        (vec!["sweep", osc.as_str(), "--vary", "k=1,0,10"], "MIN < MAX"),
+        (
+            vec!["sweep", osc.as_str(), "--vary", "kk=0,1,10"],
+            "unknown parameter `kk`",
+        ),
+        (
+            vec!["sweep", osc.as_str(), "--vary", "k=1,0,10"],
+            "MIN < MAX",
+        ),
         (vec!["sweep", osc.as_str(), "--vary", "k=0,1,1"], "POINTS"),
-        (vec!["sweep", osc.as_str(), "--vary", "k=NaN,1,10"], "finite"),
-        (vec!["sweep", osc.as_str(), "--vary", "k=0,1"], "NAME=MIN,MAX,POINTS"),
-        (vec!["sweep", osc.as_str(), "--vary", "tau=-1,1,10"], "quasi_polynomial.delays[1]"),
-        (vec!["sweep", osc.as_str(), "--vary", "k=0,1,10", "--shard", "5/4"], "--shard"),
-        (vec!["sweep", osc.as_str(), "--vary", "k=0,1,10", "--shard", "0/4"], "--shard"),
+        (
+            vec!["sweep", osc.as_str(), "--vary", "k=NaN,1,10"],
+            "finite",
+        ),
+        (
+            vec!["sweep", osc.as_str(), "--vary", "k=0,1"],
+            "NAME=MIN,MAX,POINTS",
+        ),
+        (
+            vec!["sweep", osc.as_str(), "--vary", "tau=-1,1,10"],
+            "quasi_polynomial.delays[1]",
+        ),
+        (
+            vec![
+                "sweep",
+                osc.as_str(),
+                "--vary",
+                "k=0,1,10",
+                "--shard",
+                "5/4",
+            ],
+            "--shard",
+        ),
+        (
+            vec![
+                "sweep",
+                osc.as_str(),
+                "--vary",
+                "k=0,1,10",
+                "--shard",
+                "0/4",
+            ],
+            "--shard",
+        ),
         (vec!["sweep", osc.as_str()], "--vary"),
-        (vec!["chart", osc.as_str(), "--x", "k=0,1,5", "--y", "k=0,1,5"], "two parameters"),
-        (vec!["chart", osc.as_str(), "--x", "k=0,1,5", "--y", "tau=1,2,5", "--plot", "out.gif"], ".png or .svg"),
+        (
+            vec!["chart", osc.as_str(), "--x", "k=0,1,5", "--y", "k=0,1,5"],
+            "two parameters",
+        ),
+        (
+            vec![
+                "chart",
+                osc.as_str(),
+                "--x",
+                "k=0,1,5",
+                "--y",
+                "tau=1,2,5",
+                "--plot",
+                "out.gif",
+            ],
+            ".png or .svg",
+        ),
         (vec!["merge", osc.as_str()], "not a part"),
     ] {
         let out = dde(&args);

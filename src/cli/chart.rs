@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use serde_json::{json, Value};
 
-use super::study::{chart_json, check_names, member, parse_axis, read_problem, study_error, Progress};
+use super::study::{
+    chart_json, check_names, member, parse_axis, read_problem, study_error, Progress,
+};
 use super::CliError;
 use crate::study::boundary::TraceOptions;
 use crate::study::chart::{self, Axis, Chart};
@@ -62,7 +64,13 @@ pub(crate) fn options(chunk: usize) -> SweepOptions {
 }
 
 /// The part of a sharded chart.
-fn chart_part(shard: Shard, file: &Path, text: &str, args: &ChartArgs, rows: &[chart::Row]) -> Value {
+fn chart_part(
+    shard: Shard,
+    file: &Path,
+    text: &str,
+    args: &ChartArgs,
+    rows: &[chart::Row],
+) -> Value {
     json!({
         "dde_part": "chart",
         "shard": [shard.k, shard.n],
@@ -90,17 +98,27 @@ pub(crate) fn run(args: &ChartArgs) -> Result<String, CliError> {
     if let Some(out) = &args.plot {
         super::plot::check_extension(out)?;
     }
-    let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(CliError::input)?;
+    let shard = args
+        .shard
+        .as_deref()
+        .map(Shard::parse)
+        .transpose()
+        .map_err(CliError::input)?;
     if shard.is_some() && args.plot.is_some() {
-        return Err(CliError::input("--plot draws a whole chart: plot the output of `dde merge`"));
+        return Err(CliError::input(
+            "--plot draws a whole chart: plot the output of `dde merge`",
+        ));
     }
     let rows: Vec<usize> = (0..y.points)
         .filter(|&j| shard.is_none_or(|s| s.owns(j)))
         .collect();
-    let family = |xv: f64, yv: f64| member(&problem, &[(x.name.as_str(), xv), (y.name.as_str(), yv)]);
+    let family =
+        |xv: f64, yv: f64| member(&problem, &[(x.name.as_str(), xv), (y.name.as_str(), yv)]);
     let progress = Progress::new((rows.len() * x.points) as u64, args.quiet, "chart");
-    let grid = chart::grid_rows(&family, &x, &y, &rows, &options(args.chunk), &|n| progress.inc(n))
-        .map_err(study_error)?;
+    let grid = chart::grid_rows(&family, &x, &y, &rows, &options(args.chunk), &|n| {
+        progress.inc(n)
+    })
+    .map_err(study_error)?;
     drop(progress);
     if let Some(shard) = shard {
         return Ok(chart_part(shard, &args.file, &text, args, &grid).to_string());
@@ -114,8 +132,18 @@ pub(crate) fn run(args: &ChartArgs) -> Result<String, CliError> {
         return Ok(chart_json(&file, &c).to_string());
     }
     let total = c.x.points * c.y.points;
-    let stable = c.rows.iter().flat_map(|r| &r.points).filter(|p| p.stable == Some(true)).count();
-    let uncertified = c.rows.iter().flat_map(|r| &r.points).filter(|p| !p.certified).count();
+    let stable = c
+        .rows
+        .iter()
+        .flat_map(|r| &r.points)
+        .filter(|p| p.stable == Some(true))
+        .count();
+    let uncertified = c
+        .rows
+        .iter()
+        .flat_map(|r| &r.points)
+        .filter(|p| !p.certified)
+        .count();
     let mut out = vec![format!(
         "{file}: {} x {} chart over {} in [{}, {}] and {} in [{}, {}]",
         c.x.points, c.y.points, c.x.name, c.x.min, c.x.max, c.y.name, c.y.min, c.y.max

@@ -58,13 +58,19 @@ pub(crate) fn run(args: &MergeArgs) -> Result<String, CliError> {
             }
         }
         if v["shard"][1] != first["shard"][1] {
-            return Err(mismatch(format!("{} is of another number of parts", path.display())));
+            return Err(mismatch(format!(
+                "{} is of another number of parts",
+                path.display()
+            )));
         }
     }
     let n = first["shard"][1]
         .as_u64()
         .ok_or_else(|| not_a_part(&parts[0].0, "no shard count"))? as usize;
-    let mut ks: Vec<u64> = parts.iter().filter_map(|(_, v)| v["shard"][0].as_u64()).collect();
+    let mut ks: Vec<u64> = parts
+        .iter()
+        .filter_map(|(_, v)| v["shard"][0].as_u64())
+        .collect();
     ks.sort_unstable();
     if ks != (1..=n as u64).collect::<Vec<_>>() {
         return Err(mismatch(format!(
@@ -121,7 +127,11 @@ pub(crate) fn run(args: &MergeArgs) -> Result<String, CliError> {
                         as usize;
                     let pts: Option<Vec<Point>> = r["points"]
                         .as_array()
-                        .map(|a| a.iter().map(|p| point_from_part(p).map(|(_, q)| q)).collect())
+                        .map(|a| {
+                            a.iter()
+                                .map(|p| point_from_part(p).map(|(_, q)| q))
+                                .collect()
+                        })
                         .unwrap_or(None);
                     let pts = pts.ok_or_else(|| not_a_part(path, "a malformed row"))?;
                     if pts.len() != x.points {
@@ -133,11 +143,18 @@ pub(crate) fn run(args: &MergeArgs) -> Result<String, CliError> {
                 }
             }
             if rows.len() != y.points || rows.keys().next_back() != Some(&(y.points - 1)) {
-                return Err(mismatch(format!("{} of the {} rows present", rows.len(), y.points)));
+                return Err(mismatch(format!(
+                    "{} of the {} rows present",
+                    rows.len(),
+                    y.points
+                )));
             }
             let c = chart_of(&problem, x, y, rows.into_values().collect())?;
             Ok(chart_json(&file, &c).to_string())
         }
-        _ => Err(not_a_part(&parts[0].0, "`dde_part` is neither sweep nor chart")),
+        _ => Err(not_a_part(
+            &parts[0].0,
+            "`dde_part` is neither sweep nor chart",
+        )),
     }
 }

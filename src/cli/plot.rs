@@ -42,7 +42,10 @@ fn diverging(v: f64, r_neg: f64, r_pos: f64) -> RGBColor {
     RGBColor(mix(end.0), mix(end.1), mix(end.2))
 }
 
-fn render<DB: DrawingBackend>(c: &Chart, root: DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String>
+fn render<DB: DrawingBackend>(
+    c: &Chart,
+    root: DrawingArea<DB, plotters::coord::Shift>,
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -58,9 +61,15 @@ where
     // Colour scales: the 95th percentile of each sign's magnitudes (a few huge values would
     // wash out the rest).
     let scale = |sign: f64| {
-        let mut m: Vec<f64> = values.iter().map(|v| v * sign).filter(|v| *v > 0.0).collect();
+        let mut m: Vec<f64> = values
+            .iter()
+            .map(|v| v * sign)
+            .filter(|v| *v > 0.0)
+            .collect();
         m.sort_by(f64::total_cmp);
-        m.get(m.len().saturating_sub(1) * 95 / 100).copied().unwrap_or(1.0)
+        m.get(m.len().saturating_sub(1) * 95 / 100)
+            .copied()
+            .unwrap_or(1.0)
     };
     let (r_neg, r_pos) = (scale(-1.0), scale(1.0));
     let mut chart = ChartBuilder::on(&root)
@@ -89,7 +98,11 @@ where
     let cells = c.rows.iter().flat_map(|row| {
         let yv = c.y.value(row.index);
         row.points.iter().map(move |p| {
-            let v = if p.certified { p.abscissa.unwrap_or(f64::NAN) } else { f64::NAN };
+            let v = if p.certified {
+                p.abscissa.unwrap_or(f64::NAN)
+            } else {
+                f64::NAN
+            };
             let x0 = (p.value - hx).max(c.x.min);
             let x1 = (p.value + hx).min(c.x.max);
             let y0 = (yv - hy).max(c.y.min);

@@ -49,7 +49,10 @@ pub(crate) fn parse_axis(flag: &str, text: &str) -> Result<Axis, CliError> {
 
 /// The root problem of `problem` with `values` set; `Ok(None)` where a resonator's delay branch
 /// does not exist. Other errors name the field and the values.
-pub(crate) fn member(problem: &Problem, values: &[(&str, f64)]) -> Result<Option<RootProblem>, Error> {
+pub(crate) fn member(
+    problem: &Problem,
+    values: &[(&str, f64)],
+) -> Result<Option<RootProblem>, Error> {
     let at = || {
         values
             .iter()
@@ -57,7 +60,10 @@ pub(crate) fn member(problem: &Problem, values: &[(&str, f64)]) -> Result<Option
             .collect::<Vec<_>>()
             .join(", ")
     };
-    match problem.with_parameters(values).and_then(|p| p.root_problem()) {
+    match problem
+        .with_parameters(values)
+        .and_then(|p| p.root_problem())
+    {
         Ok(p) => Ok(Some(p)),
         Err(ProblemError::NoDelayBranch { .. }) => Ok(None),
         Err(ProblemError::Invalid {

@@ -155,12 +155,19 @@ pub(crate) fn sweep_part(
 
 fn run_vary(args: &SweepArgs, file: &Path, vary: &str) -> Result<String, CliError> {
     if !args.params.is_empty() {
-        return Err(CliError::input("--param belongs to --variant; a FILE sets its own parameters"));
+        return Err(CliError::input(
+            "--param belongs to --variant; a FILE sets its own parameters",
+        ));
     }
     let (text, problem) = read_problem(file)?;
     let axis = parse_axis("--vary", vary)?;
     check_names(&problem, &[axis.name.as_str()])?;
-    let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(CliError::input)?;
+    let shard = args
+        .shard
+        .as_deref()
+        .map(Shard::parse)
+        .transpose()
+        .map_err(CliError::input)?;
     let options = options(args);
     let family = |v: f64| member(&problem, &[(axis.name.as_str(), v)]);
     let indices: Vec<usize> = (0..axis.points)
@@ -203,7 +210,10 @@ fn run_vary(args: &SweepArgs, file: &Path, vary: &str) -> Result<String, CliErro
             .abscissa
             .map_or("no member".to_string(), |a| format!("{a:.6}"));
         let st = p.stable.map_or("?", |b| if b { "yes" } else { "no" });
-        out.push(format!("{:>14.6} {a:>14} {st:>9} {:>9}", p.value, p.certified));
+        out.push(format!(
+            "{:>14.6} {a:>14} {st:>9} {:>9}",
+            p.value, p.certified
+        ));
     }
     out.push(String::new());
     if s.stable_intervals.is_empty() {
@@ -225,9 +235,21 @@ fn run_vary(args: &SweepArgs, file: &Path, vary: &str) -> Result<String, CliErro
             axis.name,
             c.value,
             fmt_num(c.omega),
-            if c.omega > 0.0 { "a Hopf pair" } else { "a real root" },
-            if c.direction > 0 { "destabilising" } else { "stabilising" },
-            if c.confirmed { "" } else { ", NOT confirmed by both methods" }
+            if c.omega > 0.0 {
+                "a Hopf pair"
+            } else {
+                "a real root"
+            },
+            if c.direction > 0 {
+                "destabilising"
+            } else {
+                "stabilising"
+            },
+            if c.confirmed {
+                ""
+            } else {
+                ", NOT confirmed by both methods"
+            }
         ));
     }
     Ok(out.join("\n"))
@@ -235,7 +257,9 @@ fn run_vary(args: &SweepArgs, file: &Path, vary: &str) -> Result<String, CliErro
 
 fn run_variant(args: &SweepArgs, variant: Variant, wbar: &str) -> Result<String, CliError> {
     if args.shard.is_some() {
-        return Err(CliError::input("--shard applies to FILE --vary (and chart), not to --variant"));
+        return Err(CliError::input(
+            "--shard applies to FILE --vary (and chart), not to --variant",
+        ));
     }
     let params = parameters_with_overrides(&args.params)?;
     let (min, max, points) = parse_range(wbar)?;

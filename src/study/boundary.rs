@@ -172,7 +172,12 @@ impl Curve<'_> {
     /// Newton on `(F(u), g(u)) = 0`, `g` linear: `g(u) = a . u - b`.
     /// Converged when the step is at rounding level, or has stopped decreasing below
     /// [`NEWTON_FLOOR`] (the rounding of `h` itself, e.g. of an expanded determinant).
-    fn newton(&self, mut u: Vector3<f64>, a: Vector3<f64>, b: f64) -> Option<(Vector3<f64>, usize)> {
+    fn newton(
+        &self,
+        mut u: Vector3<f64>,
+        a: Vector3<f64>,
+        b: f64,
+    ) -> Option<(Vector3<f64>, usize)> {
         let mut previous = f64::INFINITY;
         for it in 0..30 {
             let (f, [r1, r2]) = self.eval(&u)?;
@@ -242,7 +247,12 @@ impl Curve<'_> {
     }
 
     /// Traces from `u0` along `t0`; returns the points after `u0` and whether it closed.
-    fn walk(&self, u0: &Vector3<f64>, t0: &Vector3<f64>, opts: &TraceOptions) -> (Vec<Vector3<f64>>, bool) {
+    fn walk(
+        &self,
+        u0: &Vector3<f64>,
+        t0: &Vector3<f64>,
+        opts: &TraceOptions,
+    ) -> (Vec<Vector3<f64>>, bool) {
         let mut out = Vec::new();
         let mut u = *u0;
         let mut t = *t0;
@@ -278,7 +288,8 @@ impl Curve<'_> {
             }
             travelled += (v - u).norm();
             // Back at the start: a closed curve.
-            if travelled > 4.0 * opts.max_step && (v - u0).norm() < 1.5 * ds.max(opts.initial_step) {
+            if travelled > 4.0 * opts.max_step && (v - u0).norm() < 1.5 * ds.max(opts.initial_step)
+            {
                 return (out, true);
             }
             out.push(v);
@@ -309,8 +320,12 @@ fn confirm(family: &dyn Family2, kind: CurveKind, p: &[f64; 3], radius: f64) -> 
     let Ok(region) = region else {
         return false;
     };
-    count_roots(problem.quasi_polynomial(), &region, &ArgumentOptions::default())
-        .is_ok_and(|c| c.count == expected)
+    count_roots(
+        problem.quasi_polynomial(),
+        &region,
+        &ArgumentOptions::default(),
+    )
+    .is_ok_and(|c| c.count == expected)
 }
 
 fn distance_to_polyline(p: &Vector3<f64>, line: &[Vector3<f64>]) -> f64 {
@@ -358,15 +373,11 @@ pub fn trace_all(
             let seed = [sx, sy, omega];
             let w = seed[2].max(1.0);
             let u0 = Vector3::new((seed[0] - x.min) / lx, (seed[1] - y.min) / ly, seed[2] / w);
-            let scale = family
-                .at(seed[0], seed[1])
-                .ok()
-                .flatten()
-                .map_or(1.0, |p| {
-                    p.quasi_polynomial()
-                        .eval_scale(Complex64::new(0.0, seed[2]))
-                        .max(f64::MIN_POSITIVE)
-                });
+            let scale = family.at(seed[0], seed[1]).ok().flatten().map_or(1.0, |p| {
+                p.quasi_polynomial()
+                    .eval_scale(Complex64::new(0.0, seed[2]))
+                    .max(f64::MIN_POSITIVE)
+            });
             let curve = Curve {
                 family,
                 x,
@@ -394,7 +405,9 @@ pub fn trace_all(
                 break;
             }
             // A seed solved onto the curve far from its grid cell belongs to another one.
-            let moved = (start - u0).component_mul(&Vector3::new(1.0, 1.0, 0.0)).norm();
+            let moved = (start - u0)
+                .component_mul(&Vector3::new(1.0, 1.0, 0.0))
+                .norm();
             if moved > 0.5 {
                 continue;
             }

@@ -103,7 +103,15 @@ pub fn grid_rows(
             let row_family = |xv: f64| family.at(xv, yv);
             Ok(Row {
                 index: j,
-                points: sweep1::points(&row_family, x.min, x.max, x.points, &all, options, progress)?,
+                points: sweep1::points(
+                    &row_family,
+                    x.min,
+                    x.max,
+                    x.points,
+                    &all,
+                    options,
+                    progress,
+                )?,
             })
         })
         .collect()
@@ -146,7 +154,12 @@ pub fn seeds(x: &Axis, y: &Axis, rows: &[Row]) -> Vec<Seed> {
         let yv = y.value(row.index);
         for w in row.points.windows(2) {
             if let Some((xv, omegas)) = seed_between(&w[0], &w[1], w[0].value, w[1].value) {
-                out.push(Seed { x: xv, y: yv, omegas, along: 0 });
+                out.push(Seed {
+                    x: xv,
+                    y: yv,
+                    omegas,
+                    along: 0,
+                });
             }
         }
     }
@@ -154,7 +167,12 @@ pub fn seeds(x: &Axis, y: &Axis, rows: &[Row]) -> Vec<Seed> {
         let (y0, y1) = (y.value(pair[0].index), y.value(pair[1].index));
         for (i, (a, b)) in pair[0].points.iter().zip(&pair[1].points).enumerate() {
             if let Some((yv, omegas)) = seed_between(a, b, y0, y1) {
-                out.push(Seed { x: x.value(i), y: yv, omegas, along: 1 });
+                out.push(Seed {
+                    x: x.value(i),
+                    y: yv,
+                    omegas,
+                    along: 1,
+                });
             }
         }
     }

@@ -178,9 +178,8 @@ pub fn stability_chart() -> Result<Figure, FigureError> {
         max: 0.5 * (e[e.len() - 2] + e[e.len() - 1]),
         points: e.len() - 1,
     };
-    let family = |wbar: f64, alpha: f64| {
-        Ok(problem_at(&p, Variant::Extended, alpha, 2, wbar)?.ok())
-    };
+    let family =
+        |wbar: f64, alpha: f64| Ok(problem_at(&p, Variant::Extended, alpha, 2, wbar)?.ok());
     let c = chart(
         &family,
         centres(&x_edges, "wbar"),
