@@ -23,8 +23,23 @@
 //! An optional `[simulation]` table gives `history` (a constant initial state, default zeros)
 //! and, for a resonator, `forcing_amplitude` (N m, default 1) of `f = F sin(w t)`.
 //!
-//! Unknown fields, wrong types, non-finite numbers, negative inertias or delays and mismatched
-//! sizes are errors naming the file and the field.
+//! An optional `[parameters]` table names numbers (design document §8); wherever a number goes,
+//! a string expression of them may stand instead ([`crate::expr`]: `+ - * / ^`, parentheses,
+//! `sqrt exp ln sin cos tan abs`, `pi`):
+//! ```toml
+//! [parameters]
+//! k = 0.5
+//! tau = 5.0
+//! [quasi_polynomial]            # s^2 + 0.1 s + 1 + k e^{-s tau}
+//! delays = [0.0, "tau"]
+//! coefficients = [[1.0, 0.1, 1.0], ["k"]]
+//! ```
+//! The file is kept as read, so that [`Problem::with_parameter`] evaluates it again at another
+//! value (sweeps and charts); a resonator's own fields ([`RESONATOR_PARAMETERS`]) are parameters
+//! too.
+//!
+//! Unknown fields or names, wrong types, non-finite numbers, a division by zero, negative
+//! inertias or delays and mismatched sizes are errors naming the file and the field.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};

@@ -192,3 +192,55 @@ fn oscillator_chart_boundaries_satisfy_the_crossing_condition() {
         }
     }
 }
+
+/// `h(s) = s + x^2 + y^2 - 1.1 + 0.1 e^{-s}`: `h(0) = x^2 + y^2 - 1`, a real root crosses zero on
+/// the unit circle (unstable inside, stable outside): a closed boundary.
+fn circle(x: f64, y: f64) -> Result<Option<Problem>, Error> {
+    let q = QuasiPolynomial::new(
+        vec![0.0, 1.0],
+        vec![vec![x * x + y * y - 1.1, 1.0], vec![0.1]],
+    )?;
+    Ok(Some(Problem::from_quasi_polynomial(q)))
+}
+
+#[test]
+fn a_closed_boundary_is_traced_once_and_closed() {
+    let x = Axis {
+        name: "x".into(),
+        min: -2.0,
+        max: 2.0,
+        points: 21,
+    };
+    let y = Axis {
+        name: "y".into(),
+        min: -2.0,
+        max: 2.0,
+        points: 21,
+    };
+    let c = chart(
+        &circle,
+        x,
+        y,
+        &SweepOptions::default(),
+        &TraceOptions::default(),
+        &|_| {},
+    )
+    .unwrap();
+    assert_eq!(c.boundaries.len(), 1, "{:?}", c.boundaries);
+    let b = &c.boundaries[0];
+    assert_eq!(b.kind, CurveKind::Real);
+    assert!(b.closed);
+    assert!(b.confirmed.iter().all(|&ok| ok));
+    assert_eq!(b.points.first(), b.points.last());
+    // Around the whole circle: the polar angle covers [0, 2 pi).
+    let mut angles: Vec<f64> = b.points.iter().map(|p| p[1].atan2(p[0])).collect();
+    angles.sort_by(f64::total_cmp);
+    let widest_gap = angles
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(angles[0] + 2.0 * PI - angles[angles.len() - 1], f64::max);
+    assert!(widest_gap < 0.2, "{widest_gap}");
+    for p in &b.points {
+        assert!((p[0] * p[0] + p[1] * p[1] - 1.0).abs() < 1e-8, "{p:?}");
+    }
+}
