@@ -14,7 +14,7 @@
 //! the points of the plane where `h(i omega; x, y) = 0` for some `omega >= 0`. They are not read
 //! off the grid: between two neighbours of a row whose verdicts differ (certified stable and
 //! certified unstable) a seed is solved for on the curve and the curve is traced through it in
-//! both directions ([`crate::study::boundary::trace`]).
+//! both directions ([`crate::study::boundary::trace_all`]).
 
 use num_complex::Complex64;
 use rayon::prelude::*;
