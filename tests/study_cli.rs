@@ -358,3 +358,43 @@ fn bad_parameters_and_arguments_exit_2_naming_what_is_wrong() {
         assert!(err.contains(expected), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_resonator_file_swept_in_wbar_equals_the_variant_shorthand() {
+    let file = tmp("classical.toml");
+    std::fs::write(&file, "[resonator]\nvariant = \"classical\"\nwbar = 1.0\n").unwrap();
+    let f = file.display().to_string();
+    let out = dde(&["sweep", &f, "--vary", "wbar=0.3,3,55", "--json"]);
+    let v: Value = serde_json::from_slice(ok(&out)).unwrap();
+    let out = dde(&[
+        "sweep",
+        "--variant",
+        "classical",
+        "--wbar",
+        "0.3,3,55",
+        "--json",
+    ]);
+    let w: Value = serde_json::from_slice(ok(&out)).unwrap();
+    // The same family, so the same numbers to the bit.
+    assert_eq!(v["stable_intervals"], w["stable_intervals"]);
+    for (p, q) in v["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(w["points"].as_array().unwrap())
+    {
+        assert_eq!(p["abscissa"], q["abscissa"]);
+        assert_eq!(p["value"], q["wbar"]);
+    }
+    // The paper's classical interval is about 0.8 - 1.74: a stabilising crossing at its lower
+    // end, a destabilising one at its upper end, both Hopf pairs.
+    let c = v["crossings"].as_array().unwrap();
+    assert_eq!(c.len(), 2);
+    assert_eq!(
+        (c[0]["direction"].as_i64(), c[1]["direction"].as_i64()),
+        (Some(-1), Some(1))
+    );
+    assert!(c
+        .iter()
+        .all(|x| x["omega"].as_f64().unwrap() > 0.0 && x["confirmed"] == true));
+}
