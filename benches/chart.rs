@@ -35,8 +35,10 @@ fn axis(name: &str, min: f64, max: f64) -> Axis {
     }
 }
 
+/// As `dde chart`: each row warm-started along itself.
 fn options() -> SweepOptions {
     SweepOptions {
+        chunk_size: n(),
         refine: false,
         ..SweepOptions::default()
     }

@@ -32,9 +32,10 @@ pub struct ChartArgs {
     /// K/N: compute only the K-th of N interleaved parts (rows); join them with `dde merge`.
     #[arg(long)]
     shard: Option<String>,
-    /// Points per chunk of a row (each warm-started from the previous point).
-    #[arg(long, default_value_t = SweepOptions::default().chunk_size)]
-    chunk: usize,
+    /// Points per chunk of a row (each warm-started from the previous point); default the whole
+    /// row (rows are the parallel unit of a chart).
+    #[arg(long)]
+    chunk: Option<usize>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -76,7 +77,7 @@ fn chart_part(
         "shard": [shard.k, shard.n],
         "file": file.display().to_string(),
         "problem": text,
-        "args": {"x": args.x, "y": args.y, "chunk": args.chunk.max(1)},
+        "args": {"x": args.x, "y": args.y, "chunk": args.chunk},
         "rows": rows.iter().map(|r| json!({
             "index": r.index,
             "points": r.points.iter().enumerate().map(|(i, p)| point_to_part(i, p)).collect::<Vec<_>>(),
@@ -115,9 +116,14 @@ pub(crate) fn run(args: &ChartArgs) -> Result<String, CliError> {
     let family =
         |xv: f64, yv: f64| member(&problem, &[(x.name.as_str(), xv), (y.name.as_str(), yv)]);
     let progress = Progress::new((rows.len() * x.points) as u64, args.quiet, "chart");
-    let grid = chart::grid_rows(&family, &x, &y, &rows, &options(args.chunk), &|n| {
-        progress.inc(n)
-    })
+    let grid = chart::grid_rows(
+        &family,
+        &x,
+        &y,
+        &rows,
+        &options(args.chunk.unwrap_or(x.points)),
+        &|n| progress.inc(n),
+    )
     .map_err(study_error)?;
     drop(progress);
     if let Some(shard) = shard {

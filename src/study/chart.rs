@@ -4,7 +4,8 @@
 //!
 //! # Grid
 //! Each row `y = y_j` is a one-parameter sweep in `x` ([`crate::study::sweep::points`]: chunks
-//! of consecutive `x` indices warm-started along themselves, in parallel), rows in parallel too.
+//! of consecutive `x` indices warm-started along themselves, in parallel; `dde chart` takes the
+//! whole row as one chunk), rows in parallel too.
 //! A point's numbers depend only on its row and its chunk, so a shard of rows
 //! ([`crate::study::shard`]) computes exactly the numbers of the whole chart.
 //!
