@@ -9,6 +9,8 @@
 //! - [`driveline`]: a vehicle driveline with the extended DR on its output shaft (Figs. 7-8).
 //! - [`expr`]: the expression language of problem files: parsing, evaluation, symbolic
 //!   derivatives, `[parameters]`.
+//! - [`nonlinear`]: nonlinear delay systems from their equations: simulation, equilibria by
+//!   Newton, exact linearisation.
 //! - [`problem`]: TOML problem files.
 //! - [`stability`]: certified spectral abscissa by two independent methods.
 //! - [`study`]: parameter studies of any problem: sweeps, stable intervals, crossings.
@@ -21,6 +23,7 @@ pub mod coupled;
 pub mod driveline;
 pub mod error;
 pub mod expr;
+pub mod nonlinear;
 pub mod params;
 pub mod problem;
 pub mod simulation;

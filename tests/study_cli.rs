@@ -398,3 +398,22 @@ fn a_resonator_file_swept_in_wbar_equals_the_variant_shorthand() {
         .iter()
         .all(|x| x["omega"].as_f64().unwrap() > 0.0 && x["confirmed"] == true));
 }
+
+#[test]
+fn a_nonlinear_file_is_swept_at_its_equilibrium_to_the_published_hopf_point() {
+    // DDE-BIFTOOL's neuron demo (Shayer & Campbell 2000): the first Hopf point of the trivial
+    // equilibrium at a21 = 0.80712, omega = 0.78197 (five digits published).
+    let out = dde(&[
+        "sweep",
+        &example("neuron.toml"),
+        "--vary",
+        "a21=0.7,0.9,21",
+        "--json",
+    ]);
+    let v: Value = serde_json::from_slice(ok(&out)).unwrap();
+    let c = &v["crossings"][0];
+    assert!((c["value"].as_f64().unwrap() - 0.80712).abs() < 5e-6, "{c}");
+    assert!((c["omega"].as_f64().unwrap() - 0.78197).abs() < 5e-6, "{c}");
+    assert_eq!(c["direction"], 1);
+    assert_eq!(c["confirmed"], true);
+}

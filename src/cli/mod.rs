@@ -9,6 +9,7 @@
 //! reader asked for no more.
 
 mod chart;
+mod equilibrium;
 mod merge;
 mod plot;
 mod roots;
@@ -108,6 +109,8 @@ enum Command {
     Chart(chart::ChartArgs),
     /// Join the parts of a sharded sweep or chart into the unsharded run's JSON.
     Merge(merge::MergeArgs),
+    /// The equilibrium of a nonlinear system by Newton's method.
+    Equilibrium(equilibrium::EquilibriumArgs),
 }
 
 /// Runs the command line with the process arguments, stdout and stderr.
@@ -157,6 +160,7 @@ where
         Command::Sweep(args) => sweep::run(&args),
         Command::Chart(args) => chart::run(&args),
         Command::Merge(args) => merge::run(&args),
+        Command::Equilibrium(args) => equilibrium::run(&args),
     };
     let written = result.and_then(|text| {
         if !text.is_empty() {
