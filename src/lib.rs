@@ -14,7 +14,8 @@
 //!   Newton, exact linearisation.
 //! - [`problem`]: TOML problem files.
 //! - [`stability`]: certified spectral abscissa by two independent methods.
-//! - [`sweep`]: stability sweeps over the tuned frequency, stable intervals with refined ends.
+//! - [`study`]: parameter studies of any problem: sweeps, stable intervals, crossings.
+//! - [`sweep`]: the resonator's sweep over the tuned frequency (a [`study::sweep`] family).
 //! - [`alpha_opt`]: the extended DR's `alpha` minimising the spectral abscissa (scan + Brent).
 //! - [`simulation`]: linear delay systems with harmonic forcing as `integrators::DdeSystem`.
 #![warn(missing_docs)]
@@ -24,13 +25,14 @@ pub mod cli;
 pub mod coupled;
 pub mod driveline;
 pub mod error;
-pub mod harmonic;
 pub mod expr;
+pub mod harmonic;
 pub mod nonlinear;
 pub mod params;
 pub mod problem;
 pub mod simulation;
 pub mod stability;
+pub mod study;
 pub mod sweep;
 pub mod tuning;
 

@@ -161,7 +161,11 @@ fn referenced_paths(text: &str, me: &[String]) -> Vec<Vec<String>> {
                     break;
                 }
                 depth -= 1;
-            } else if !(c.is_alphanumeric() || c == '_' || c == ':' || (depth > 0 && (c == ',' || c.is_whitespace()))) {
+            } else if !(c.is_alphanumeric()
+                || c == '_'
+                || c == ':'
+                || (depth > 0 && (c == ',' || c.is_whitespace())))
+            {
                 break;
             }
             j += 1;
@@ -273,7 +277,11 @@ fn the_checker_finds_a_planted_cycle() {
         &me,
     );
     assert!(paths.contains(&vec!["roots".into(), "assemble".into()]));
-    assert!(paths.contains(&vec!["roots".into(), "newton".into(), "NewtonFinder".into()]));
+    assert!(paths.contains(&vec![
+        "roots".into(),
+        "newton".into(),
+        "NewtonFinder".into()
+    ]));
     assert!(paths.contains(&vec!["roots".into(), "verify".into(), "f".into()]));
     let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     g.entry("a".into()).or_default().insert("b".into());
