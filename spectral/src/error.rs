@@ -98,15 +98,15 @@ pub enum SpectralError {
         reason: String,
     },
     /// The exact expansion of `det M(s)` would exceed its work or memory budget
-    /// ([`crate::linear_system::EXPANSION_WORK_BUDGET`],
-    /// [`crate::linear_system::EXPANSION_TERM_BUDGET`]) or the largest dimension.
+    /// ([`crate::budget::EXPANSION_WORK_BUDGET`],
+    /// [`crate::budget::EXPANSION_TERM_BUDGET`]) or the largest dimension.
     #[error(
         "the exact expansion of det M(s) of a {dim} x {dim} system with {delays} delays is too large \
          to compute: about {products:.1e} products and {terms:.1e} monomials at once \
          (budgets {wb:.1e} and {tb:.1e}, dimension at most {md})",
-        wb = crate::linear_system::EXPANSION_WORK_BUDGET,
-        tb = crate::linear_system::EXPANSION_TERM_BUDGET,
-        md = crate::linear_system::MAX_EXPANSION_DIM
+        wb = crate::budget::EXPANSION_WORK_BUDGET,
+        tb = crate::budget::EXPANSION_TERM_BUDGET,
+        md = crate::budget::MAX_EXPANSION_DIM
     )]
     ExpansionTooLarge {
         /// The state dimension.

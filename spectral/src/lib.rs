@@ -37,6 +37,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod budget;
 pub mod characteristic;
 pub mod collocation;
 pub mod error;
@@ -65,10 +66,10 @@ pub fn all_roots(problem: &Problem, region: &Region) -> Result<RootsResult, Spec
 }
 
 /// The certified rightmost root (spectral abscissa) and the stability verdict, with default
-/// options ([`roots::rightmost`]).
+/// options ([`roots::rightmost()`]).
 ///
 /// # Errors
-/// As [`roots::rightmost`].
+/// As [`roots::rightmost()`].
 pub fn rightmost_root(problem: &Problem) -> Result<roots::Rightmost, SpectralError> {
     roots::rightmost(problem, &roots::RightmostOptions::default())
 }

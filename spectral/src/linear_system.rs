@@ -23,18 +23,7 @@ use num_complex::Complex64;
 use crate::error::{check_finite, SpectralError};
 use crate::quasi_polynomial::{exp_neg, QuasiPolynomial, DELAY_MERGE_TOLERANCE};
 
-/// The largest state dimension for [`LinearDelaySystem::characteristic_quasi_polynomial`]: the
-/// exact expansion takes `O(2^n n)` products of multivariate polynomials.
-pub const MAX_EXPANSION_DIM: usize = 16;
-
-/// Work budget of the exact expansion: at most this many products of a monomial by an entry
-/// term, as estimated by [`LinearDelaySystem::expansion_cost`] (under a second in a release
-/// build; a 16 x 16 dense system with three delays needs far more and is refused at once).
-pub const EXPANSION_WORK_BUDGET: f64 = 5.0e6;
-
-/// Memory budget of the exact expansion: at most this many monomials held at once (about
-/// 100 bytes each), as estimated by [`LinearDelaySystem::expansion_cost`].
-pub const EXPANSION_TERM_BUDGET: f64 = 5.0e5;
+pub use crate::budget::{EXPANSION_TERM_BUDGET, EXPANSION_WORK_BUDGET, MAX_EXPANSION_DIM};
 
 /// One delayed term `A_k x(t - tau_k)`.
 #[derive(Debug, Clone, PartialEq)]

@@ -41,7 +41,7 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 use spectral::roots::{count_roots, ArgumentOptions, Region};
 
-use crate::study::chart::{Axis, Family2, Seed};
+use crate::study::plane::{Axis, Family2, Seed};
 
 /// Newton steps below this (in units of the box) that stop decreasing are at the rounding floor.
 const NEWTON_FLOOR: f64 = 1e-10;

@@ -3,5 +3,6 @@
 //! curves traced by continuation ([`boundary`]), and shards of both for a cluster ([`shard`]).
 pub mod boundary;
 pub mod chart;
+pub mod plane;
 pub mod shard;
 pub mod sweep;

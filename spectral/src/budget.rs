@@ -1,0 +1,15 @@
+//! The budgets of the exact expansion of `det M(s)` (bottom layer: the error messages and the
+//! expansion both read them).
+
+/// The largest state dimension for [`crate::LinearDelaySystem::characteristic_quasi_polynomial`]: the
+/// exact expansion takes `O(2^n n)` products of multivariate polynomials.
+pub const MAX_EXPANSION_DIM: usize = 16;
+
+/// Work budget of the exact expansion: at most this many products of a monomial by an entry
+/// term, as estimated by [`crate::LinearDelaySystem::expansion_cost`] (under a second in a release
+/// build; a 16 x 16 dense system with three delays needs far more and is refused at once).
+pub const EXPANSION_WORK_BUDGET: f64 = 5.0e6;
+
+/// Memory budget of the exact expansion: at most this many monomials held at once (about
+/// 100 bytes each), as estimated by [`crate::LinearDelaySystem::expansion_cost`].
+pub const EXPANSION_TERM_BUDGET: f64 = 5.0e5;
