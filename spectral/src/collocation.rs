@@ -339,9 +339,9 @@ fn real_eigenvalues(m: &Mat<f64>) -> Result<Vec<Complex64>, SpectralError> {
         MemStack::new(&mut buffer),
         Default::default(),
     )
-    .map_err(|_| SpectralError::NotApplicable {
-        method: "dense eigenvalues of the collocation matrix".into(),
-        reason: format!("the QR iteration did not converge for the {size} x {size} matrix"),
+    .map_err(|_| SpectralError::EigenSolver {
+        what: "the collocation matrix".into(),
+        size,
     })?;
     Ok(s_re
         .column_vector()
@@ -360,7 +360,7 @@ pub const MAX_ENTRY: f64 = 1e150;
 /// approximate characteristic roots; see the module docs on spurious eigenvalues.
 ///
 /// # Errors
-/// Those of [`generator_matrix`], and [`SpectralError::NotApplicable`] if the QR iteration does
+/// Those of [`generator_matrix`], and [`SpectralError::EigenSolver`] if the QR iteration does
 /// not converge, or when an entry is not finite or above [`MAX_ENTRY`].
 pub fn generator_eigenvalues(
     system: &LinearDelaySystem,
@@ -423,9 +423,9 @@ fn complex_eigenvalues(m: &Mat<Complex64>) -> Result<Vec<Complex64>, SpectralErr
         MemStack::new(&mut buffer),
         Default::default(),
     )
-    .map_err(|_| SpectralError::NotApplicable {
-        method: "dense eigenvalues of the shifted collocation matrix".into(),
-        reason: format!("the QR iteration did not converge for the {size} x {size} matrix"),
+    .map_err(|_| SpectralError::EigenSolver {
+        what: "the shifted collocation matrix".into(),
+        size,
     })?;
     Ok(s.column_vector().iter().copied().collect())
 }

@@ -132,6 +132,18 @@ pub enum SpectralError {
     /// An unknown method name.
     #[error("unknown method `{0}`")]
     UnknownMethod(String),
+    /// The dense eigensolver (QR iteration) did not converge: a numerical failure, not a
+    /// problem the method does not apply to.
+    #[error("the QR iteration did not converge for {what} ({size} x {size})")]
+    EigenSolver {
+        /// Which matrix.
+        what: String,
+        /// Its dimension.
+        size: usize,
+    },
+    /// The argument principle could not count the roots in a region.
+    #[error("argument principle: {0}")]
+    Count(#[from] crate::roots::CountError),
     /// An option has a value outside its domain.
     #[error("invalid option {name}: {reason}")]
     InvalidOption {
@@ -151,5 +163,29 @@ pub(crate) fn check_finite(what: impl FnOnce() -> String, value: f64) -> Result<
             what: what(),
             value,
         })
+    }
+}
+
+impl SpectralError {
+    /// True when the error is decided by the input alone (invalid data, regions, options or
+    /// methods, a problem the method does not apply to, a budget the request exceeds): a
+    /// command line reports it with exit status 2. False for numerical failures (a solver that
+    /// did not converge, a count that failed), exit status 1.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            SpectralError::NonFinite { .. }
+                | SpectralError::NegativeDelay { .. }
+                | SpectralError::DimensionMismatch { .. }
+                | SpectralError::ZeroQuasiPolynomial
+                | SpectralError::NotSquare { .. }
+                | SpectralError::InvalidRegion { .. }
+                | SpectralError::NotApplicable { .. }
+                | SpectralError::MemoryBudget { .. }
+                | SpectralError::ExpansionTooLarge { .. }
+                | SpectralError::ExpansionOverflow { .. }
+                | SpectralError::UnknownMethod(_)
+                | SpectralError::InvalidOption { .. }
+        )
     }
 }

@@ -77,22 +77,13 @@ pub(crate) fn root_problem(problem: &Problem) -> Result<RootProblem, CliError> {
     })
 }
 
-/// Invalid requests and inapplicable methods are bad input; anything else is a failure.
+/// Bad input (exit status 2) or a numerical failure (exit 1), as
+/// [`SpectralError::is_bad_input`] decides.
 pub(crate) fn spectral_error(e: SpectralError) -> CliError {
-    match e {
-        SpectralError::NonFinite { .. }
-        | SpectralError::NegativeDelay { .. }
-        | SpectralError::DimensionMismatch { .. }
-        | SpectralError::ZeroQuasiPolynomial
-        | SpectralError::NotSquare { .. }
-        | SpectralError::InvalidRegion { .. }
-        | SpectralError::NotApplicable { .. }
-        | SpectralError::MemoryBudget { .. }
-        | SpectralError::ExpansionTooLarge { .. }
-        | SpectralError::ExpansionOverflow { .. }
-        | SpectralError::UnknownMethod(_)
-        | SpectralError::InvalidOption { .. } => CliError::input(e),
-        _ => CliError::failure(e),
+    if e.is_bad_input() {
+        CliError::input(e)
+    } else {
+        CliError::failure(e)
     }
 }
 

@@ -22,7 +22,6 @@
 //! exactly on the edge (for instance a real root on `im_min = 0`) is counted.
 
 use std::f64::consts::PI;
-use std::fmt;
 
 use num_complex::Complex64;
 
@@ -67,29 +66,17 @@ pub struct RootCount {
 }
 
 /// Why [`count_roots`] failed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CountError {
     /// A root stays on an edge after every move allowed.
+    #[error("a root stays on the {0} edge after every move allowed")]
     EdgeOnRoot(String),
     /// More samples than the budget.
+    #[error("more than {0} samples needed")]
     SampleBudget(usize),
     /// The winding is not close to a non-negative integer.
+    #[error("winding number {0} is not an integer")]
     NotInteger(f64),
-}
-
-impl fmt::Display for CountError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CountError::EdgeOnRoot(edge) => {
-                write!(
-                    f,
-                    "a root stays on the {edge} edge after every move allowed"
-                )
-            }
-            CountError::SampleBudget(n) => write!(f, "more than {n} samples needed"),
-            CountError::NotInteger(w) => write!(f, "winding number {w} is not an integer"),
-        }
-    }
 }
 
 const EDGE_NAMES: [&str; 4] = ["bottom", "right", "top", "left"];
