@@ -34,6 +34,8 @@ use crate::tuning::Tuning;
 pub const THETA_1: usize = 2;
 /// Index of `th_a` in the state vector.
 pub const THETA_A: usize = 0;
+/// The names of the state's components, in order (`dth` for a time derivative).
+pub const STATE_NAMES: [&str; 4] = ["th_a", "dth_a", "th_1", "dth_1"];
 
 /// An entry of the matrices: its formula, its value, and the inputs it depends on.
 type Entry<'a> = (&'a str, f64, &'a [(&'a str, f64)]);

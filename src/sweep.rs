@@ -30,6 +30,7 @@
 //! are reported with their [`EndKind`] and not refined by Brent (a branch boundary is found by
 //! bisection on the existence of the branch).
 
+use std::cell::Cell;
 use std::time::Instant;
 
 use argmin::core::{CostFunction, Executor, State};
@@ -472,9 +473,12 @@ struct Context {
 }
 
 /// `a(wbar)` for Brent, warm-started from the roots of the stable grid point next to the end.
+/// It counts its own evaluations: argmin's `cost_count` is kept only when counting is switched
+/// on for the executor, and reads 0 otherwise.
 struct AbscissaCost<'a> {
     ctx: &'a Context,
     guesses: Vec<Complex64>,
+    evaluations: &'a Cell<u64>,
 }
 
 impl CostFunction for AbscissaCost<'_> {
@@ -482,6 +486,7 @@ impl CostFunction for AbscissaCost<'_> {
     type Output = f64;
 
     fn cost(&self, wbar: &f64) -> Result<f64, argmin::core::Error> {
+        self.evaluations.set(self.evaluations.get() + 1);
         match self
             .ctx
             .abscissa(*wbar, AbscissaMethod::Spectral, &self.guesses)
@@ -552,9 +557,11 @@ impl Context {
             .map(|a| a.located.iter().map(|r| r.value).collect::<Vec<_>>())
             .unwrap_or_default();
         let (a, b) = (p_in.wbar.min(p_out.wbar), p_in.wbar.max(p_out.wbar));
+        let evaluations = Cell::new(0);
         let cost = AbscissaCost {
             ctx: self,
             guesses: guesses.clone(),
+            evaluations: &evaluations,
         };
         let solver = BrentRoot::new(a, b, self.options.end_tolerance);
         // A failed refinement (an abscissa that could not be computed inside the bracket)
@@ -565,12 +572,7 @@ impl Context {
         else {
             return Ok(at_grid(EndKind::Uncertified, p_out.wbar));
         };
-        let brent_evaluations = res
-            .state()
-            .get_func_counts()
-            .get("cost_count")
-            .copied()
-            .unwrap_or(0);
+        let brent_evaluations = evaluations.get();
         let end = res
             .state()
             .get_best_param()

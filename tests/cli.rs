@@ -346,7 +346,7 @@ fn simulate_methods_agree_on_the_resonator() {
         let (u, v) = (u.as_f64().unwrap(), v.as_f64().unwrap());
         assert!((u - v).abs() < 1e-6 * v.abs().max(1e-6), "{u} vs {v}");
     }
-    assert!(b["counts"]["steps"].as_u64().unwrap() > 0);
+    assert!(b["stats"]["steps"].as_u64().unwrap() > 0);
 }
 
 #[test]

@@ -7,18 +7,23 @@
 //! a file-size limit) is reported as `error: writing output: ...` with status 1. A closed pipe
 //! (`dde roots ... | head -1`) is not an error: the command stops quietly with status 0, as the
 //! reader asked for no more.
+//!
+//! The subcommands, their arguments, the problem-file format and the JSON fields are described
+//! in `docs/cli.md` of the repository; the JSON Schemas of the outputs are in `docs/schemas/`.
 
+mod json;
 mod roots;
 mod show;
 mod simulate;
 mod sweep;
 mod tune;
+mod values;
 
 use std::ffi::OsString;
 use std::io::{self, Write};
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 /// An error ending a command, with its exit status.
 #[derive(Debug)]
@@ -87,18 +92,44 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Gains and delay of a delayed resonator tuned at one frequency.
+    #[command(after_help = "Examples:
+  dde tune --variant extended --freq-hz 80 --branch 2 --json
+  dde tune --variant classical --wbar 1.0 --param k_a=300")]
     Tune(tune::TuneArgs),
     /// Validate a problem file and print what it describes.
+    #[command(after_help = "Examples:
+  dde show docs/examples/resonator.toml
+  dde show docs/examples/neutral.toml --json")]
     Show(show::ShowArgs),
     /// Every characteristic root in a region, certified by the argument principle.
+    #[command(after_help = "Examples:
+  dde roots docs/examples/resonator.toml --region -200,20,0,3000 --method qpmr
+  dde roots docs/examples/retarded_scalar.toml --region -1,0,0,2 --method newton --guess -0.3,1.3")]
     Roots(roots::RootsArgs),
     /// The certified spectral abscissa (rightmost root) and stability.
+    #[command(after_help = "Examples:
+  dde abscissa docs/examples/resonator.toml
+  dde abscissa docs/examples/resonator.toml --method qpmr --json")]
     Abscissa(roots::AbscissaArgs),
     /// Integrate a linear system or a forced resonator (CSV with --csv).
+    #[command(after_help = "Examples:
+  dde simulate docs/examples/resonator.toml --t-end 2 --csv > th.csv
+  dde simulate docs/examples/resonator.toml --t-end 2 --method method-of-steps --rtol 1e-10")]
     Simulate(simulate::SimulateArgs),
     /// The certified spectral abscissa over a range of tuned frequencies, and the stable
     /// intervals with refined ends.
+    #[command(after_help = "Examples:
+  dde sweep --variant classical --wbar 0.3,3,541 --json
+  dde sweep --variant extended --alpha 0.5 --wbar 0.5,2,61")]
     Sweep(sweep::SweepArgs),
+    /// Print a shell completion script on stdout.
+    #[command(after_help = "Examples:
+  dde completions bash > ~/.local/share/bash-completion/completions/dde
+  dde completions zsh > ~/.zfunc/_dde")]
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
 }
 
 /// Runs the command line with the process arguments, stdout and stderr.
@@ -146,6 +177,7 @@ where
         }
         Command::Simulate(args) => simulate::run(&args, out).map(|()| String::new()),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Completions { shell } => completions(shell, out),
     };
     let written = result.and_then(|text| {
         if !text.is_empty() {
@@ -157,6 +189,15 @@ where
         Ok(()) => 0,
         Err(e) => report(&e, err),
     }
+}
+
+/// Writes the completion script of `shell`. It is generated in memory first because
+/// `clap_complete` panics on a failed write (a closed pipe).
+fn completions(shell: clap_complete::Shell, out: &mut dyn Write) -> Result<String, CliError> {
+    let mut script = Vec::new();
+    clap_complete::generate(shell, &mut Cli::command(), "dde", &mut script);
+    out.write_all(&script).map_err(|e| CliError::output(&e))?;
+    Ok(String::new())
 }
 
 /// Bad input from the root finders names what it is about: `--region` for a region, `--method`

@@ -8,7 +8,7 @@ use serde_json::{json, Value};
 use spectral::roots::{finder_by_name, NewtonFinder, Problem as RootProblem, Region, RootFinder};
 use spectral::SpectralError;
 
-use super::{fmt_num, CliError};
+use super::{fmt_num, json, values, CliError};
 use crate::problem::{Problem, ProblemKind};
 use crate::stability::{abscissa, AbscissaMethod};
 
@@ -17,15 +17,27 @@ use crate::stability::{abscissa, AbscissaMethod};
 pub struct RootsArgs {
     /// The problem file (TOML).
     pub(crate) file: PathBuf,
-    /// RE_MIN,RE_MAX,IM_MIN,IM_MAX
-    #[arg(long, allow_hyphen_values = true)]
-    region: String,
-    /// qpmr, spectral, newton or auto.
-    #[arg(long, default_value = "auto")]
+    /// The rectangle of the complex plane to search.
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_delimiter = ',',
+        value_name = "RE_MIN,RE_MAX,IM_MIN,IM_MAX",
+        required = true
+    )]
+    region: Vec<f64>,
+    /// The root finder (`auto`: spectral where it applies, else QPmR).
+    #[arg(long, default_value = "auto", value_parser = values::finder(), ignore_case = true)]
     pub(crate) method: String,
-    /// Starting guess RE,IM for `--method newton` (repeatable).
-    #[arg(long, allow_hyphen_values = true)]
-    guess: Vec<String>,
+    /// Starting guesses for `--method newton`: RE,IM pairs (repeatable, or several pairs in
+    /// one list).
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_delimiter = ',',
+        value_name = "RE,IM"
+    )]
+    guess: Vec<f64>,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
@@ -36,8 +48,8 @@ pub struct RootsArgs {
 pub struct AbscissaArgs {
     /// The problem file (TOML).
     pub(crate) file: PathBuf,
-    /// auto (= spectral), spectral or qpmr.
-    #[arg(long, default_value = "auto")]
+    /// The method proposing candidates (`auto` = `spectral`); both certify by counting.
+    #[arg(long, default_value = "auto", value_parser = values::abscissa_method())]
     pub(crate) method: String,
     /// Print one JSON object.
     #[arg(long)]
@@ -82,27 +94,8 @@ pub(crate) fn spectral_error(e: SpectralError) -> CliError {
     }
 }
 
-fn parse_numbers(text: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
-    let values: Vec<f64> = text
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| {
-            CliError::input(format!(
-                "{what} `{text}`: expected {n} comma-separated numbers"
-            ))
-        })?;
-    if values.len() != n {
-        return Err(CliError::input(format!(
-            "{what} `{text}`: expected {n} comma-separated numbers, found {}",
-            values.len()
-        )));
-    }
-    Ok(values)
-}
-
-fn parse_region(text: &str) -> Result<Region, CliError> {
-    let v = parse_numbers(text, 4, "--region")?;
+fn parse_region(values: &[f64]) -> Result<Region, CliError> {
+    let v = values::exactly(values, 4, "--region", "RE_MIN,RE_MAX,IM_MIN,IM_MAX")?;
     Region::new(v[0], v[1], v[2], v[3]).map_err(CliError::input)
 }
 
@@ -118,18 +111,16 @@ fn root_json(r: &spectral::Root) -> Value {
     })
 }
 
-fn region_json(r: &Region) -> Value {
-    json!([r.re_min, r.re_max, r.im_min, r.im_max])
-}
-
 fn stats_json(s: &spectral::roots::Stats) -> Value {
-    json!({
-        "wall_time_s": s.wall_time_s,
-        "evaluations": s.evaluations,
-        "newton_iterations": s.newton_iterations,
-        "eigenproblem_size": s.eigenproblem_size,
-        "grid_points": s.grid_points,
-    })
+    json::stats(
+        s.wall_time_s,
+        json!({
+            "evaluations": s.evaluations,
+            "newton_iterations": s.newton_iterations,
+            "eigenproblem_size": s.eigenproblem_size,
+            "grid_points": s.grid_points,
+        }),
+    )
 }
 
 pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
@@ -141,11 +132,17 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         if args.method != "newton" {
             return Err(CliError::input("--guess needs --method newton"));
         }
-        let guesses = args
+        if args.guess.len() % 2 != 0 {
+            return Err(CliError::input(format!(
+                "--guess: expected RE,IM pairs, found {} numbers",
+                args.guess.len()
+            )));
+        }
+        let guesses: Vec<Complex64> = args
             .guess
-            .iter()
-            .map(|g| parse_numbers(g, 2, "--guess").map(|v| Complex64::new(v[0], v[1])))
-            .collect::<Result<Vec<_>, _>>()?;
+            .chunks_exact(2)
+            .map(|p| Complex64::new(p[0], p[1]))
+            .collect();
         Box::new(NewtonFinder::from_guesses(guesses))
     };
     let rp = root_problem(&problem)?;
@@ -155,23 +152,18 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         let v = json!({
             "file": problem.path.display().to_string(),
             "method": result.method,
-            "region": [region.re_min, region.re_max, region.im_min, region.im_max],
-            "counted_region": [
-                result.counted_region.re_min,
-                result.counted_region.re_max,
-                result.counted_region.im_min,
-                result.counted_region.im_max
-            ],
+            "region": json::region(&region),
+            "counted_region": json::region(&result.counted_region),
             "roots": roots,
             "count": result.count,
             "certified": result.certified,
             "stop_reason": result.stop_reason.to_string(),
             "chain_bound": result.chain_bound,
             "chain_bound_exact": spectral::roots::chain_bound(rp.quasi_polynomial()).map(|c| c.1),
-            "notes": result.notes,
+            "notes": json::notes(&result.notes),
             "stats": stats_json(&result.stats),
         });
-        return Ok(v.to_string());
+        return Ok(json::document("roots", json::ROOTS_UNITS, v).to_string());
     }
     let mut out = vec![
         format!("method     {}", result.method),
@@ -205,7 +197,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         fmt_num(result.stats.wall_time_s),
         result.stats.evaluations
     ));
-    for n in &result.notes {
+    for n in json::notes(&result.notes) {
         out.push(format!("note       {n}"));
     }
     out.push(format!(
@@ -236,14 +228,14 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
             "certified": a.certified,
             "stable": a.stable,
             "verdict": a.verdict,
-            "certification_region": region_json(&a.certification_region),
+            "certification_region": json::region(&a.certification_region),
             "count": a.count,
             "chain_bound": a.chain_bound.map(|c| c.0),
             "chain_bound_exact": a.chain_bound.map(|c| c.1),
-            "notes": a.notes,
-            "stats": {"wall_time_s": a.wall_time_s, "evaluations": a.evaluations},
+            "notes": json::notes(&a.notes),
+            "stats": json::stats(a.wall_time_s, json!({"evaluations": a.evaluations})),
         });
-        return Ok(v.to_string());
+        return Ok(json::document("abscissa", json::ROOTS_UNITS, v).to_string());
     }
     let stable = match a.stable {
         Some(true) => "stable",
@@ -279,7 +271,7 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
     out.push(format!("certified  {}", a.certified));
     out.push(format!("stability  {stable} ({})", a.verdict));
     out.push(format!("time       {} s", fmt_num(a.wall_time_s)));
-    for n in &a.notes {
+    for n in json::notes(&a.notes) {
         out.push(format!("note       {n}"));
     }
     Ok(out.join("\n"))

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use serde_json::json;
 
-use super::CliError;
+use super::{json, CliError};
 use crate::problem::{Problem, ProblemKind};
 
 /// Arguments of `dde show`.
@@ -19,6 +19,7 @@ pub struct ShowArgs {
 }
 
 pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
+    let start = std::time::Instant::now();
     let problem = Problem::from_file(&args.file)?;
     let qp = problem.quasi_polynomial()?;
     let delays: Vec<f64> = match &problem.kind {
@@ -52,7 +53,8 @@ pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
         if let Some(t) = tuning {
             v["tuning"] = serde_json::to_value(t).map_err(CliError::failure)?;
         }
-        return Ok(v.to_string());
+        v["stats"] = json::stats(start.elapsed().as_secs_f64(), json!({}));
+        return Ok(json::document("show", json::SHOW_UNITS, v).to_string());
     }
     let mut out = vec![
         format!("file      {}", problem.path.display()),

@@ -7,7 +7,7 @@ use clap::Args;
 use integrators::{History, IntegratorError, IntegratorOptions, Output, SampleSink};
 use serde_json::json;
 
-use super::{fmt_num, CliError};
+use super::{fmt_num, json, values, CliError};
 use crate::problem::{Problem, ProblemKind};
 use crate::simulation::{
     default_step, forced_coupled_system, simulate_into, LinearDde, SimulationError,
@@ -21,24 +21,41 @@ pub struct SimulateArgs {
     /// End time (s); the simulation starts at t = 0.
     #[arg(long, allow_hyphen_values = true)]
     t_end: f64,
-    /// Step of RK4 and first/maximum step of the adaptive method (s). Default for RK4: the
-    /// largest step <= min(1e-3, tau_min/20, 0.05/rho(A0)) that divides the smallest delay,
-    /// rho(A0) the spectral radius of the undelayed matrix (its fastest time scale).
-    #[arg(long, allow_hyphen_values = true)]
+    /// RK4's fixed step (s). Default: the largest step <= min(1e-3, tau_min/20, 0.05/rho(A0))
+    /// that divides the smallest delay, rho(A0) the spectral radius of the undelayed matrix
+    /// (its fastest time scale).
+    #[arg(long, allow_hyphen_values = true, value_name = "H")]
+    step: Option<f64>,
+    /// The adaptive methods' maximum step (s). Default: none (a step never exceeds the smallest
+    /// delay).
+    #[arg(long, allow_hyphen_values = true, value_name = "H")]
+    max_step: Option<f64>,
+    /// The adaptive methods' first trial step (s). Default: Hairer-Norsett-Wanner's heuristic.
+    #[arg(long, allow_hyphen_values = true, value_name = "H")]
+    first_step: Option<f64>,
+    /// One step for every method: RK4's step, and the adaptive methods' first and maximum step
+    /// (the same as `--step H --first-step H --max-step H`).
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "H",
+        conflicts_with_all = ["step", "max_step", "first_step"]
+    )]
     dt: Option<f64>,
-    /// rk4-hermite, method-of-steps (Dormand-Prince 5(4)) or method-of-steps-dop853.
-    #[arg(long, default_value = "rk4-hermite")]
+    /// The integrator.
+    #[arg(long, default_value = "rk4-hermite", value_parser = values::integrator())]
     method: String,
-    /// Relative tolerance of the adaptive method.
-    #[arg(long, default_value_t = 1e-8, allow_hyphen_values = true)]
+    /// Relative tolerance of the adaptive methods.
+    #[arg(long, default_value = "1e-8", allow_hyphen_values = true)]
     rtol: f64,
-    /// Absolute tolerance of the adaptive method.
-    #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
+    /// Absolute tolerance of the adaptive methods.
+    #[arg(long, default_value = "1e-10", allow_hyphen_values = true)]
     atol: f64,
     /// Output every K-th step (the first and last time always).
     #[arg(long, default_value_t = 1)]
     every: usize,
-    /// Print the trajectory as CSV (`t,x0,x1,...`) on stdout.
+    /// Print the trajectory as CSV on stdout: `t` and one column per state (`th_a, dth_a, th_1,
+    /// dth_1` for a resonator, `x0, x1, ...` for a linear system).
     #[arg(long, conflicts_with = "json")]
     csv: bool,
     /// Print a JSON summary (final state, counts).
@@ -49,15 +66,17 @@ pub struct SimulateArgs {
 /// A run that failed (blow-up, a step-size collapse, a fixed point that did not converge) exits
 /// with 1; everything decided by the input alone (including a step too small for the horizon:
 /// `TooManySteps`) with 2.
-fn integrator_error(e: SimulationError) -> CliError {
+fn integrator_error(e: SimulationError, step_flag: &str) -> CliError {
     // Name the argument behind each error decided by the input.
     let arg = match &e {
         SimulationError::Integrator(i) => match i {
             IntegratorError::InvalidInterval { .. } => Some("--t-end"),
             IntegratorError::InvalidStep { .. } | IntegratorError::DelayShorterThanStep { .. } => {
-                Some("--dt")
+                Some(step_flag)
             }
-            IntegratorError::TooManySteps { .. } => Some("--t-end and --dt"),
+            IntegratorError::TooManySteps { .. } => {
+                return CliError::input(format!("--t-end and {step_flag}: {e}"))
+            }
             IntegratorError::InvalidTolerance { .. } => Some("--rtol/--atol"),
             IntegratorError::InvalidOutput { .. } => Some("--every"),
             IntegratorError::UnknownIntegrator { .. } => Some("--method"),
@@ -94,18 +113,48 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
         }
         ProblemKind::LinearSystem(sys) => (
             sys.clone(),
-            LinearDde::new(sys, None).map_err(integrator_error)?,
+            LinearDde::new(sys, None).map_err(|e| integrator_error(e, "--step"))?,
         ),
         ProblemKind::Resonator(cs) => (
             cs.linear_system(),
             forced_coupled_system(cs, problem.simulation.forcing_amplitude)
-                .map_err(integrator_error)?,
+                .map_err(|e| integrator_error(e, "--step"))?,
         ),
+    };
+    let fixed_step = args.method == "rk4-hermite";
+    let misplaced = if fixed_step {
+        [
+            ("--max-step", args.max_step),
+            ("--first-step", args.first_step),
+        ]
+        .into_iter()
+        .find(|(_, v)| v.is_some())
+    } else {
+        Some(("--step", args.step)).filter(|(_, v)| v.is_some())
+    };
+    if let Some((flag, _)) = misplaced {
+        return Err(CliError::input(format!(
+            "{flag} does not apply to --method {} ({})",
+            args.method,
+            if fixed_step {
+                "a fixed-step method: give --step"
+            } else {
+                "an adaptive method: give --max-step or --first-step"
+            }
+        )));
+    }
+    let step_flag = match (args.dt, fixed_step) {
+        (Some(_), _) => "--dt",
+        (None, true) => "--step",
+        (None, false) => "--max-step/--first-step",
     };
     if args.every == 0 {
         return Err(CliError::input("--every must be at least 1"));
     }
-    let dt = args.dt.unwrap_or_else(|| default_step(&system));
+    let dt = args
+        .step
+        .or(args.dt)
+        .unwrap_or_else(|| default_step(&system));
     let longest = system
         .delays()
         .iter()
@@ -118,27 +167,37 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
         (_, Some(k)) => format!("linear_system.delayed[{k}].tau"),
         _ => "linear_system".to_string(),
     };
-    // --dt is RK4's step and the adaptive method's first and maximum step; without it the
-    // adaptive method chooses its own.
     let options = IntegratorOptions {
         dt,
         rtol: args.rtol,
         atol: args.atol,
-        first_step: args.dt,
-        max_step: args.dt,
+        first_step: args.first_step.or(args.dt),
+        max_step: args.max_step.or(args.dt),
         output: Output::Every(args.every),
         ..IntegratorOptions::default()
     };
-    finish(args, &problem, &dde, &options, out).map_err(|mut e| {
+    finish(args, &problem, &dde, &options, step_flag, out).map_err(|mut e| {
         if e.status == 2 && e.message.contains("the history for the delay") {
             e.message = format!(
-                "{}: field `{delay_field}` with --dt: {}",
+                "{}: field `{delay_field}` with {step_flag}: {}",
                 problem.path.display(),
                 e.message
             );
         }
         e
     })
+}
+
+/// The names of the state's components: the resonator's `th_a, dth_a, th_1, dth_1`, else
+/// `x0, x1, ...`.
+fn state_names(problem: &Problem) -> Vec<String> {
+    match &problem.kind {
+        ProblemKind::Resonator(_) => crate::coupled::STATE_NAMES
+            .iter()
+            .map(|n| (*n).to_string())
+            .collect(),
+        _ => (0..problem.dim()).map(|j| format!("x{j}")).collect(),
+    }
 }
 
 /// Writes each sample as a CSV row `t,x0,x1,...` (the format of
@@ -188,6 +247,7 @@ fn finish(
     problem: &Problem,
     dde: &LinearDde,
     options: &IntegratorOptions,
+    step_flag: &str,
     out: &mut dyn Write,
 ) -> Result<(), CliError> {
     let history = History::constant(
@@ -199,17 +259,13 @@ fn finish(
     );
     let start = std::time::Instant::now();
     if args.csv {
-        let mut header = String::from("t");
-        for j in 0..problem.dim() {
-            header.push_str(&format!(",x{j}"));
-        }
-        writeln!(out, "{header}").map_err(|e| CliError::output(&e))?;
+        writeln!(out, "t,{}", state_names(problem).join(",")).map_err(|e| CliError::output(&e))?;
         let mut sink = CsvSink { out, error: None };
         let result = simulate_into(dde, &args.method, &history, args.t_end, options, &mut sink);
         if let Some(e) = sink.error {
             return Err(CliError::output(&e));
         }
-        result.map_err(integrator_error)?;
+        result.map_err(|e| integrator_error(e, step_flag))?;
         return Ok(());
     }
     let mut sink = SummarySink {
@@ -219,28 +275,29 @@ fn finish(
     };
     let (counts, method) =
         simulate_into(dde, &args.method, &history, args.t_end, options, &mut sink)
-            .map_err(integrator_error)?;
+            .map_err(|e| integrator_error(e, step_flag))?;
     let wall = start.elapsed().as_secs_f64();
     let text = if args.json {
-        json!({
+        let v = json!({
             "file": problem.path.display().to_string(),
             "method": method,
             "t_end": sink.t,
+            "states": state_names(problem),
             "final_state": sink.x,
             "samples": sink.samples,
-            "counts": {
-                "rhs_evaluations": counts.rhs_evaluations,
+            "stats": json::stats(wall, json!({
+                "evaluations": counts.rhs_evaluations,
                 "steps": counts.steps,
                 "rejected_steps": counts.rejected_steps,
-            },
-            "wall_time_s": wall,
-        })
-        .to_string()
+            })),
+        });
+        json::document("simulate", json::SIMULATE_UNITS, v).to_string()
     } else {
         let state: Vec<String> = sink.x.iter().map(|v| format!("{v:.10e}")).collect();
         [
             format!("method      {method}"),
             format!("t           0 .. {}", fmt_num(sink.t)),
+            format!("states      [{}]", state_names(problem).join(", ")),
             format!("x(t_end)    [{}]", state.join(", ")),
             format!(
                 "work        {} steps ({} rejected), {} right-hand sides, {} s",

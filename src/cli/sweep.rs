@@ -5,7 +5,7 @@ use clap::Args;
 use serde_json::{json, Value};
 
 use super::tune::parameters_with_overrides;
-use super::{fmt_num, CliError};
+use super::{fmt_num, json, CliError};
 use crate::error::Error;
 use crate::stability::AbscissaMethod;
 use crate::sweep::{sweep_with_options, EndKind, IntervalEnd, Side, SweepOptions};
@@ -14,12 +14,17 @@ use crate::tuning::Variant;
 /// Arguments of `dde sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// classical, extended or passive.
-    #[arg(long)]
+    /// The feedback law.
+    #[arg(long, value_parser = super::values::variant())]
     variant: Variant,
-    /// MIN,MAX,POINTS of the normalised frequency wbar = w / sqrt(k_a/J_a).
-    #[arg(long)]
-    wbar: String,
+    /// The range of the normalised frequency wbar = w / sqrt(k_a/J_a).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "MIN,MAX,POINTS",
+        required = true
+    )]
+    wbar: Vec<f64>,
     /// Tuning parameter alpha of the extended DR.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     alpha: f64,
@@ -40,15 +45,16 @@ pub struct SweepArgs {
     json: bool,
 }
 
-fn parse_range(text: &str) -> Result<(f64, f64, usize), CliError> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    let bad = || CliError::input(format!("--wbar `{text}`: expected MIN,MAX,POINTS"));
-    if parts.len() != 3 {
-        return Err(bad());
+fn parse_range(values: &[f64]) -> Result<(f64, f64, usize), CliError> {
+    let v = super::values::exactly(values, 3, "--wbar", "MIN,MAX,POINTS")?;
+    let text = v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+    let (min, max) = (v[0], v[1]);
+    if !(v[2].fract() == 0.0 && v[2] >= 0.0 && v[2] <= u32::MAX as f64) {
+        return Err(CliError::input(format!(
+            "--wbar `{text}`: POINTS must be a whole number"
+        )));
     }
-    let min: f64 = parts[0].parse().map_err(|_| bad())?;
-    let max: f64 = parts[1].parse().map_err(|_| bad())?;
-    let points: usize = parts[2].parse().map_err(|_| bad())?;
+    let points = v[2] as usize;
     if !min.is_finite() || !max.is_finite() {
         return Err(CliError::input(format!(
             "--wbar `{text}`: MIN and MAX must be finite"
@@ -166,22 +172,22 @@ pub(crate) fn run(args: &SweepArgs) -> Result<String, CliError> {
             "variant": s.variant.to_string(),
             "alpha": s.alpha,
             "branch": s.branch,
-            "wbar": {"min": min, "max": max, "points": points},
+            "wbar": json::range(min, max, points),
             "points": pts,
             "stable_intervals": s.stable_intervals.iter().map(|i| i.bounds()).collect::<Vec<_>>(),
             "interval_ends": s.stable_intervals.iter()
                 .map(|i| json!({"lo": end_json(&i.lo), "hi": end_json(&i.hi)}))
                 .collect::<Vec<_>>(),
-            "stats": {
+            "stats": json::stats(s.stats.points_s + s.stats.refine_s, json!({
                 "points_wall_time_s": s.stats.points_s,
                 "refine_wall_time_s": s.stats.refine_s,
                 "evaluations": s.stats.evaluations,
                 "warm_starts": s.stats.warm_starts,
                 "cold_starts": s.stats.cold_starts,
                 "chunk": options.chunk_size,
-            },
+            })),
         });
-        return Ok(v.to_string());
+        return Ok(json::document("sweep", json::SWEEP_UNITS, v).to_string());
     }
     let mut out = vec![format!(
         "{} DR, alpha = {}, branch {}: {} points in wbar [{}, {}]",

@@ -5,15 +5,15 @@ use std::f64::consts::PI;
 use clap::Args;
 use serde_json::json;
 
-use super::CliError;
+use super::{json, CliError};
 use crate::params::Parameters;
 use crate::tuning::{self, Variant};
 
 /// Arguments of `dde tune`.
 #[derive(Debug, Args)]
 pub struct TuneArgs {
-    /// classical, extended or passive.
-    #[arg(long)]
+    /// The feedback law.
+    #[arg(long, value_parser = super::values::variant())]
     variant: Variant,
     /// Tuned frequency [Hz].
     #[arg(long, required_unless_present = "wbar", conflicts_with = "wbar")]
@@ -86,6 +86,7 @@ pub(crate) fn parameters_with_overrides(overrides: &[String]) -> Result<Paramete
 }
 
 pub(crate) fn run(args: &TuneArgs) -> Result<String, CliError> {
+    let start = std::time::Instant::now();
     let params = parameters_with_overrides(&args.params)?;
     let omega = match (args.freq_hz, args.wbar) {
         (Some(f), _) => 2.0 * PI * f,
@@ -107,11 +108,12 @@ pub(crate) fn run(args: &TuneArgs) -> Result<String, CliError> {
             "g_p": t.g_p,
             "tau": t.tau,
             "branch": t.branch,
+            "stats": json::stats(start.elapsed().as_secs_f64(), json!({})),
         });
         if t.variant == Variant::Extended {
             v["alpha"] = json!(t.alpha);
         }
-        return Ok(v.to_string());
+        return Ok(json::document("tune", json::TUNE_UNITS, v).to_string());
     }
     let fmt = super::fmt_num;
     let mut rows = vec![
