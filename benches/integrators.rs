@@ -18,6 +18,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use integrators::{DdeSystem, History, IntegratorOptions, Output};
 use nalgebra::DMatrix;
 use spectral::{DelayedTerm, LinearDelaySystem};
+use torsional_dr::reference::ReferenceState;
 use torsional_dr::simulation::{simulate, Forcing, LinearDde};
 
 const KA: f64 = 320.0;
@@ -26,15 +27,6 @@ const JA: f64 = 0.009;
 const K1: f64 = 6420.0;
 const B1: f64 = 90.0;
 const J1: f64 = 0.045;
-/// Reference final state (method of steps with DOP853 at rtol 1e-12, benches/peers/README.md).
-const REFERENCE: [f64; 4] = [
-    -5.062190348e-04,
-    -5.682253989e-01,
-    -1.935371062e-06,
-    -2.217507492e-04,
-];
-/// The components' maxima over [0, 2] quoted with the reference.
-const SCALE: [f64; 4] = [0.00305, 0.576, 7.42e-05, 0.0111];
 const TARGET: f64 = 1e-9;
 
 fn problem() -> (LinearDde, f64) {
@@ -59,10 +51,11 @@ fn problem() -> (LinearDde, f64) {
     (LinearDde::new(&sys, Some(forcing)).unwrap(), tau)
 }
 
+/// The error against the reference final state of `docs/data/jitcdde_reference.csv`.
 fn error(x: &[f64]) -> f64 {
-    (0..4)
-        .map(|j| (x[j] - REFERENCE[j]).abs() / SCALE[j])
-        .fold(0.0, f64::max)
+    ReferenceState::jitcdde()
+        .expect("docs/data/jitcdde_reference.csv is shipped intact")
+        .error(x)
 }
 
 fn final_only() -> Output {

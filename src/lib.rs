@@ -7,7 +7,8 @@
 //! - [`coupled`]: the coupled DR + primary system (eqs. 12-17, corrected) as a linear delay
 //!   system for the `spectral` crate.
 //! - [`driveline`]: a vehicle driveline with the extended DR on its output shaft (Figs. 7-8).
-//! - [`problem`]: TOML problem files.
+//! - [`problem`]: TOML problem files (format: `docs/cli.md`).
+//! - [`reference`]: reference data of `docs/data/` (the JiTCDDE problem's final state).
 //! - [`stability`]: certified spectral abscissa by two independent methods.
 //! - [`sweep`]: stability sweeps over the tuned frequency, stable intervals with refined ends.
 //! - [`simulation`]: linear delay systems with harmonic forcing as `integrators::DdeSystem`.
@@ -19,6 +20,7 @@ pub mod driveline;
 pub mod error;
 pub mod params;
 pub mod problem;
+pub mod reference;
 pub mod simulation;
 pub mod stability;
 pub mod sweep;

@@ -26,8 +26,22 @@ from jitcdde import jitcdde as make_dde, t, y  # noqa: E402
 
 import model  # noqa: E402
 
-REFERENCE = [-5.062190348e-04, -5.682253989e-01, -1.935371062e-06, -2.217507492e-04]
-SCALE = [0.00305, 0.576, 7.42e-05, 0.0111]
+
+def read_reference():
+    """The reference final state and scales of docs/data/jitcdde_reference.csv."""
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "docs", "data",
+                        "jitcdde_reference.csv")
+    state, scale = [], []
+    with open(path) as f:
+        rows = [line for line in f if line.strip() and not line.startswith("#")]
+    for line in rows[1:]:
+        _, x, s = line.strip().split(",")
+        state.append(float(x))
+        scale.append(float(s))
+    return state, scale
+
+
+REFERENCE, SCALE = read_reference()
 TOLERANCES = [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
 REPS = 5
 
@@ -60,7 +74,7 @@ def main():
     print("# wbar = 1, extended DR, F = 1 N m, zero history, [0, 2] s; rtol = atol = tol.")
     print("# seconds: median of %d integrations after one compile_C (compile time excluded;" % REPS)
     print("#   purge_past/constant_past/adjust_diff before each run, outside the timing).")
-    print("# error: max over components of |x(2) - x_ref(2)| / max_[0,2] |x|, x_ref of the README.")
+    print("# error: max over components of |x(2) - x_ref(2)| / max_[0,2] |x|, x_ref of docs/data/jitcdde_reference.csv.")
     print("# command: .venv/bin/python benches/peers/jitcdde_work_precision.py")
     print("# date: %s UTC; machine: %s, %d cores (shared, noisy); python %s; jitcdde %s" % (
         datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M"), platform.machine(),

@@ -1,7 +1,8 @@
-//! `figures`: regenerates every figure (or those given with `--only`) into `--out`.
+//! `figures`: regenerates every figure (or those given with `--only`) into `--out`, by default
+//! `./figures-out` in the current directory.
 //!
-//! A full run into the default folder also refreshes the PNGs of the paper's figures shown by
-//! the README (`docs/figures/fig3.png` ... `fig8.png`).
+//! `--update-docs`, run from the repository root, also refreshes the PNGs of the paper's figures
+//! shown by the README (`docs/figures/fig3.png` ... `fig8.png`).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -14,15 +15,19 @@ use figures::{plot, select, FigureError};
 #[derive(Debug, Parser)]
 #[command(name = "figures", version, about)]
 struct Args {
-    /// Output folder (default: figures/out in the workspace).
-    #[arg(long)]
-    out: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "figures-out")]
+    out: PathBuf,
     /// Comma-separated figure names (default: all).
     #[arg(long, value_delimiter = ',')]
     only: Option<Vec<String>>,
     /// List the figures and exit.
     #[arg(long)]
     list: bool,
+    /// Also copy the paper's figures (fig3 ... fig8) into docs/figures/ for the README; run
+    /// from the repository root.
+    #[arg(long)]
+    update_docs: bool,
 }
 
 /// Progress and listings on stdout; a closed or full stdout does not stop (or panic) the run:
@@ -42,11 +47,30 @@ fn main() -> ExitCode {
         }
         return ExitCode::SUCCESS;
     }
-    let figures_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let readme_copies = (args.out.is_none() && args.only.is_none())
-        .then(|| figures_dir.join("..").join("docs").join("figures"));
-    let out = args.out.unwrap_or_else(|| figures_dir.join("out"));
-    match run(&out, args.only.as_deref(), readme_copies.as_deref()) {
+    let docs = Path::new("docs").join("figures");
+    if args.update_docs && !docs.is_dir() {
+        eprintln!(
+            "error: --update-docs: no folder {} here; run from the repository root",
+            docs.display()
+        );
+        return ExitCode::from(2);
+    }
+    let readme_copies = args.update_docs.then_some(docs);
+    let entries = match select(args.only.as_deref()) {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if readme_copies.is_some() {
+        let drawn: Vec<&str> = entries.iter().map(|e| e.name).collect();
+        if let Some(missing) = PAPER_FIGURES.iter().find(|f| !drawn.contains(f)) {
+            eprintln!("error: --update-docs needs {missing} drawn too (leave out --only, or list it)");
+            return ExitCode::from(2);
+        }
+    }
+    match run(&args.out, &entries, readme_copies.as_deref()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e @ FigureError::UnknownFigure(..)) => {
             eprintln!("error: {e}");
@@ -64,10 +88,9 @@ const PAPER_FIGURES: [&str; 6] = ["fig3", "fig4", "fig5", "fig6", "fig7", "fig8"
 
 fn run(
     out: &Path,
-    only: Option<&[String]>,
+    entries: &[figures::Entry],
     readme_copies: Option<&Path>,
 ) -> Result<(), FigureError> {
-    let entries = select(only)?;
     plot::register_font()?;
     let start = Instant::now();
     for e in entries {

@@ -80,13 +80,13 @@ fn tuning_csv_holds_the_classical_gain_from_eq_4() {
 
 #[test]
 fn work_precision_reads_jitcdde_csv_and_measures_every_integrator() {
-    use figures::figs::work_precision::{error, jitcdde_rows, measure, REFERENCE};
+    use figures::figs::work_precision::{error, jitcdde_rows, measure, reference};
     let rows = jitcdde_rows().unwrap();
     assert_eq!(rows.len(), 7);
     assert_eq!(rows[0].0, 1e-6);
     assert_eq!(rows[6].0, 1e-12);
     assert!(rows.iter().all(|r| r.1 > 0.0 && r.2 > 0.0));
-    assert_eq!(error(&REFERENCE), 0.0);
+    assert_eq!(error(&reference().unwrap().state), 0.0);
     let points = measure(1).unwrap();
     for name in integrators::INTEGRATOR_NAMES {
         let p: Vec<_> = points.iter().filter(|p| p.method == *name).collect();
@@ -146,4 +146,58 @@ fn write_atomically_keeps_the_old_file_when_the_writer_fails() {
     })
     .unwrap();
     assert_eq!(std::fs::read_to_string(&path).unwrap(), "new,complete\n");
+}
+
+#[test]
+fn default_output_is_figures_out_in_the_current_directory_and_docs_are_left_alone() {
+    let cwd = temp_dir("default-out");
+    std::fs::create_dir_all(&cwd).unwrap();
+    let docs_png = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/figures/fig3.png");
+    let before = std::fs::read(&docs_png).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_figures"))
+        .current_dir(&cwd)
+        .args(["--only", "tuning"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(cwd.join("figures-out").join("tuning.png").is_file());
+    assert_eq!(std::fs::read(&docs_png).unwrap(), before);
+    // --update-docs needs the repository's docs/figures in the current directory.
+    let out = Command::new(env!("CARGO_BIN_EXE_figures"))
+        .current_dir(&cwd)
+        .args(["--update-docs"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--update-docs"));
+    std::fs::create_dir_all(cwd.join("docs/figures")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_figures"))
+        .current_dir(&cwd)
+        .args(["--update-docs", "--only", "fig3"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "fig4 ... fig8 would be stale");
+    let _ = std::fs::remove_dir_all(&cwd);
+}
+
+/// The README's table of figures has a row for every figure that `figures --list` prints.
+#[test]
+fn readme_lists_every_figure() {
+    let readme =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md"))
+            .unwrap();
+    let listed = figures(&["--list"]);
+    assert!(listed.status.success());
+    let names: Vec<String> = String::from_utf8_lossy(&listed.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .collect();
+    assert_eq!(names.len(), figures::registry().len());
+    for name in names {
+        let row = format!("| `{name}`");
+        let in_group = readme
+            .lines()
+            .any(|l| l.starts_with('|') && l.contains(&format!("`{name}`")));
+        assert!(readme.contains(&row) || in_group, "README has no row for {name}");
+    }
 }

@@ -1,6 +1,6 @@
 //! Measures the accuracy of every method against independent oracles (docs/accuracy.md).
 //!
-//! `cargo run --release -p spectral --example accuracy`
+//! `cargo run --release -p dde-spectral --example accuracy`
 use nalgebra::DMatrix;
 use spectral::lambert_w::lambert_w;
 use spectral::roots::newton::newton;

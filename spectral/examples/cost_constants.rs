@@ -3,7 +3,7 @@
 //! its first grid; then times spectral, QPmR and auto on the 8-delay benchmark of Vyhlidal &
 //! Zitek (2009) over `[-4.5, 2.5] x [0, 50]`. Medians of `RUNS` (default 5) runs.
 //!
-//! `cargo run --release -p spectral --example cost_constants`
+//! `cargo run --release -p dde-spectral --example cost_constants`
 use std::time::Instant;
 
 use spectral::collocation::shifted_generator_eigenvalues;

@@ -4,7 +4,7 @@
 //! keeps the converged roots inside it, and certifies them with the shared argument principle.
 //! It is checked here on `s + e^{-s}` against the built-in QPmR.
 //!
-//! `cargo run -p spectral --example custom_finder`
+//! `cargo run -p dde-spectral --example custom_finder`
 use std::time::Instant;
 
 use spectral::roots::newton::newton;

@@ -1,6 +1,6 @@
 //! Times the collocation eigenvalue problem alone for small N (what `rightmost` pays cold).
 //!
-//! `cargo run --release -p spectral --example eig_timing`
+//! `cargo run --release -p dde-spectral --example eig_timing`
 use std::time::Instant;
 
 use nalgebra::DMatrix;

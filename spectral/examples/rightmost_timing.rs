@@ -1,7 +1,7 @@
 //! Times the certified rightmost root of the paper's coupled system (classical DR, branch 2, and
 //! extended DR, alpha = 1) and reports its accuracy against a QPmR reference.
 //!
-//! `cargo run --release -p spectral --example rightmost_timing`
+//! `cargo run --release -p dde-spectral --example rightmost_timing`
 use std::time::Instant;
 
 use nalgebra::DMatrix;

@@ -22,3 +22,8 @@ pub use linear_system::{DelayedTerm, LinearDelaySystem};
 pub use num_complex::Complex64;
 pub use quasi_polynomial::{DelayType, QuasiPolynomial};
 pub use roots::{finder_by_name, Problem, Region, Root, RootFinder, RootsResult};
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

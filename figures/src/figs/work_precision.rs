@@ -3,7 +3,7 @@
 //! The problem of `benches/peers/README.md`: the paper's coupled system at `wbar = 1`, extended DR
 //! (`alpha = 1`, branch 2), `F = 1 N m` at `w = w_n`, zero history, `[0, 2]` s. The error is the
 //! largest component error of `x(2)` relative to that component's maximum over `[0, 2]`, against
-//! the reference final state of the README. Each setting of each integrator is timed live when
+//! the reference final state of `docs/data/jitcdde_reference.csv`. Each setting of each integrator is timed live when
 //! the figure is built (the median of [`REPS`] interleaved repetitions, release build
 //! recommended); JiTCDDE's curve is read from `docs/data/jitcdde_work_precision.csv`, measured by
 //! `benches/peers/jitcdde_work_precision.py` (compile time excluded).
@@ -12,6 +12,7 @@ use std::time::Instant;
 
 use integrators::{History, IntegratorOptions, Output, INTEGRATOR_NAMES};
 use torsional_dr::coupled::CoupledSystem;
+use torsional_dr::reference::ReferenceState;
 use torsional_dr::simulation::{simulate, Forcing, LinearDde};
 use torsional_dr::tuning::extended;
 use torsional_dr::Parameters;
@@ -21,17 +22,8 @@ use crate::FigureError;
 
 /// Repetitions per setting; the median is drawn.
 pub const REPS: usize = 5;
-/// Reference final state (benches/peers/README.md).
-pub const REFERENCE: [f64; 4] = [
-    -5.062190348e-04,
-    -5.682253989e-01,
-    -1.935371062e-06,
-    -2.217507492e-04,
-];
-/// The components' maxima over `[0, 2]` quoted with the reference.
-pub const SCALE: [f64; 4] = [0.00305, 0.576, 7.42e-05, 0.0111];
 /// JiTCDDE's measured work-precision (comment lines, then `tol,seconds,error`).
-pub const JITCDDE_CSV: &str = include_str!("../../../docs/data/jitcdde_work_precision.csv");
+pub const JITCDDE_CSV: &str = torsional_dr::reference::JITCDDE_WORK_PRECISION_CSV;
 
 /// RK4-Hermite steps `h = tau / m`.
 const RK4_M: [usize; 9] = [100, 141, 200, 283, 400, 566, 800, 1131, 1600];
@@ -40,11 +32,18 @@ const RTOLS: [f64; 13] = [
     1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11,
 ];
 
-/// The error of a final state: `max_j |x_j - ref_j| / scale_j`.
+/// The reference final state and its scales (`docs/data/jitcdde_reference.csv`).
+pub fn reference() -> Result<ReferenceState, FigureError> {
+    ReferenceState::jitcdde().map_err(|e| FigureError::Compute {
+        figure: "work_precision".into(),
+        message: e.to_string(),
+    })
+}
+
+/// The error of a final state: `max_j |x_j - ref_j| / scale_j` against [`reference`]
+/// (infinite if the reference cannot be read).
 pub fn error(x: &[f64]) -> f64 {
-    (0..4)
-        .map(|j| (x[j] - REFERENCE[j]).abs() / SCALE[j])
-        .fold(0.0, f64::max)
+    reference().map_or(f64::INFINITY, |r| r.error(x))
 }
 
 /// The JiTCDDE problem and its delay.
