@@ -66,7 +66,9 @@ fn main() -> ExitCode {
     if readme_copies.is_some() {
         let drawn: Vec<&str> = entries.iter().map(|e| e.name).collect();
         if let Some(missing) = PAPER_FIGURES.iter().find(|f| !drawn.contains(f)) {
-            eprintln!("error: --update-docs needs {missing} drawn too (leave out --only, or list it)");
+            eprintln!(
+                "error: --update-docs needs {missing} drawn too (leave out --only, or list it)"
+            );
             return ExitCode::from(2);
         }
     }

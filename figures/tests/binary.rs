@@ -57,13 +57,14 @@ fn tuning_csv_holds_the_classical_gain_from_eq_4() {
         .unwrap()
         .build)()
     .unwrap();
-    let csv = fig.csv();
+    let csv = fig.csv().unwrap();
     let (ka, ba, ja) = (320.0f64, 0.01f64, 0.009f64);
     let wn = (ka / ja).sqrt();
     let mut checked = 0;
-    for line in csv.lines().skip(1) {
-        let cols: Vec<&str> = line.split(',').collect();
-        if cols[0] == "0" && cols[1].starts_with("classical g") {
+    let first_panel = fig.panels[0].title.clone();
+    for record in csv::Reader::from_reader(csv.as_bytes()).records() {
+        let cols = record.unwrap();
+        if cols[0] == first_panel && cols[1].starts_with("classical g") {
             let wbar: f64 = cols[2].parse().unwrap();
             let g: f64 = cols[3].parse().unwrap();
             let w = wbar * wn;
@@ -152,14 +153,19 @@ fn write_atomically_keeps_the_old_file_when_the_writer_fails() {
 fn default_output_is_figures_out_in_the_current_directory_and_docs_are_left_alone() {
     let cwd = temp_dir("default-out");
     std::fs::create_dir_all(&cwd).unwrap();
-    let docs_png = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/figures/fig3.png");
+    let docs_png =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/figures/fig3.png");
     let before = std::fs::read(&docs_png).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_figures"))
         .current_dir(&cwd)
         .args(["--only", "tuning"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(cwd.join("figures-out").join("tuning.png").is_file());
     assert_eq!(std::fs::read(&docs_png).unwrap(), before);
     // --update-docs needs the repository's docs/figures in the current directory.
@@ -183,9 +189,10 @@ fn default_output_is_figures_out_in_the_current_directory_and_docs_are_left_alon
 /// The README's table of figures has a row for every figure that `figures --list` prints.
 #[test]
 fn readme_lists_every_figure() {
-    let readme =
-        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md"))
-            .unwrap();
+    let readme = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md"),
+    )
+    .unwrap();
     let listed = figures(&["--list"]);
     assert!(listed.status.success());
     let names: Vec<String> = String::from_utf8_lossy(&listed.stdout)
@@ -198,6 +205,9 @@ fn readme_lists_every_figure() {
         let in_group = readme
             .lines()
             .any(|l| l.starts_with('|') && l.contains(&format!("`{name}`")));
-        assert!(readme.contains(&row) || in_group, "README has no row for {name}");
+        assert!(
+            readme.contains(&row) || in_group,
+            "README has no row for {name}"
+        );
     }
 }

@@ -20,28 +20,32 @@ fn direct_abscissa(variant: Variant, alpha: f64, wbar: f64, method: AbscissaMeth
     a.abscissa
 }
 
-/// `(panel, series, x, y)` rows of a figure CSV.
-fn rows(csv: &str) -> Vec<(usize, String, f64, f64)> {
-    let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some("panel,series,x,y"));
-    lines
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
+/// `(panel, series, x, y)` rows of a figure CSV, read with the `csv` crate (text is quoted).
+fn rows(csv: &str) -> Vec<(String, String, f64, f64)> {
+    assert!(
+        csv.starts_with("\"panel\",\"series\",\"x\",\"y\"\n"),
+        "{}",
+        &csv[..40]
+    );
+    csv::Reader::from_reader(csv.as_bytes())
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
             (
-                f[0].parse().unwrap(),
-                f[1].to_string(),
-                f[2].parse().unwrap(),
-                f[3].parse().unwrap(),
+                r[0].to_string(),
+                r[1].to_string(),
+                r[2].parse().unwrap(),
+                r[3].parse().unwrap(),
             )
         })
         .collect()
 }
 
 fn nearest<'a>(
-    rows: &'a [(usize, String, f64, f64)],
+    rows: &'a [(String, String, f64, f64)],
     series: &str,
     x: f64,
-) -> &'a (usize, String, f64, f64) {
+) -> &'a (String, String, f64, f64) {
     rows.iter()
         .filter(|r| r.1 == series)
         .min_by(|a, b| (a.2 - x).abs().total_cmp(&(b.2 - x).abs()))
@@ -69,8 +73,8 @@ fn only_fig3_writes_exactly_its_three_files_and_its_csv_holds_direct_abscissae()
     assert_eq!(names, ["fig3.csv", "fig3.png", "fig3.svg"]);
     let rows = rows(&std::fs::read_to_string(dir.join("fig3.csv")).unwrap());
     for (series, variant) in [
-        ("classical DR; l = 2", Variant::Classical),
-        ("extended DR; alpha = 1; l = 2", Variant::Extended),
+        ("classical DR, l = 2", Variant::Classical),
+        ("extended DR, alpha = 1, l = 2", Variant::Extended),
     ] {
         assert_eq!(rows.iter().filter(|r| r.1 == series).count(), 541);
         for target in [0.5, 1.0, 2.0] {
@@ -97,7 +101,7 @@ fn stability_chart_cells_equal_direct_abscissae() {
         .unwrap()
         .build)()
     .unwrap();
-    let rows = rows(&fig.csv());
+    let rows = rows(&fig.csv().unwrap());
     // 60 x 40 cells.
     let cells: Vec<_> = rows
         .iter()

@@ -28,10 +28,19 @@ fn main() -> Result<(), integrators::IntegratorError> {
         atol: 1e-12,
         ..Default::default()
     };
-    println!("{:<24} {:>22} {:>10} {:>8}", "method", "x(2)", "error", "steps");
+    println!(
+        "{:<24} {:>22} {:>10} {:>8}",
+        "method", "x(2)", "error", "steps"
+    );
     for name in INTEGRATOR_NAMES {
         let method = integrator_by_name(name)?;
-        let tr = method.integrate(&DelayedDecay, &History::constant(vec![1.0]), 0.0, 2.0, &options)?;
+        let tr = method.integrate(
+            &DelayedDecay,
+            &History::constant(vec![1.0]),
+            0.0,
+            2.0,
+            &options,
+        )?;
         let x = tr.final_state()[0];
         println!(
             "{name:<24} {x:>22.16} {:>10.1e} {:>8}",

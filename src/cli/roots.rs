@@ -132,7 +132,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         if args.method != "newton" {
             return Err(CliError::input("--guess needs --method newton"));
         }
-        if args.guess.len() % 2 != 0 {
+        if !args.guess.len().is_multiple_of(2) {
             return Err(CliError::input(format!(
                 "--guess: expected RE,IM pairs, found {} numbers",
                 args.guess.len()

@@ -1,21 +1,18 @@
-//! A small declarative figure model, rendered by plotters to any backend (SVG and PNG) and
-//! written as CSV.
-//!
-//! Each figure is data: panels holding series, shaded bands, marker lines and notes. One
-//! renderer, generic over [`DrawingBackend`], draws every figure, so a figure's CSV always holds
-//! exactly the numbers drawn (one row per point: `panel,series,x,y`).
+//! The renderer: draws a [`Figure`] with plotters onto any [`DrawingBackend`] (SVG and PNG), so
+//! one code path draws every figure and a figure's CSV always holds exactly the numbers drawn;
+//! and writes the three files of a figure atomically.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use super::model::{Figure, HeatMap, LegendPos, Panel, Style};
 use crate::FigureError;
 
 /// The bundled font (DejaVu Sans; licence in `figures/assets/DejaVuSans-LICENSE.txt`).
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 /// Registers the bundled font as `sans-serif`, so that PNG text needs no system font library.
 pub fn register_font() -> Result<(), FigureError> {
@@ -23,110 +20,20 @@ pub fn register_font() -> Result<(), FigureError> {
         .map_err(|_| FigureError::Render("the bundled font cannot be parsed".into()))
 }
 
-/// How a series is drawn.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Style {
-    /// A solid line.
-    Line,
-    /// A dashed line.
-    Dashed,
-    /// Markers only.
-    Points,
-}
+/// Colour-blind-safe palette (Okabe & Ito).
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+    RGBColor(240, 228, 66),
+];
 
-/// One curve or point set.
-#[derive(Debug, Clone)]
-pub struct Series {
-    /// Legend text.
-    pub label: String,
-    /// The points; a NaN `y` breaks a line (a gap).
-    pub points: Vec<(f64, f64)>,
-    /// Line or markers.
-    pub style: Style,
-    /// Index into the palette.
-    pub color: usize,
-}
-
-impl Series {
-    /// A solid line.
-    pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>, color: usize) -> Self {
-        Self {
-            label: label.into(),
-            points,
-            style: Style::Line,
-            color,
-        }
-    }
-
-    /// A dashed line.
-    pub fn dashed(label: impl Into<String>, points: Vec<(f64, f64)>, color: usize) -> Self {
-        Self {
-            label: label.into(),
-            points,
-            style: Style::Dashed,
-            color,
-        }
-    }
-
-    /// Markers.
-    pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>, color: usize) -> Self {
-        Self {
-            label: label.into(),
-            points,
-            style: Style::Points,
-            color,
-        }
-    }
-}
-
-/// A shaded vertical band `x0 <= x <= x1`.
-#[derive(Debug, Clone)]
-pub struct Band {
-    /// Left end.
-    pub x0: f64,
-    /// Right end.
-    pub x1: f64,
-    /// Palette index of its colour (drawn translucent).
-    pub color: usize,
-}
-
-/// Where the legend of a panel goes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum LegendPos {
-    /// Upper right corner (the default).
-    #[default]
-    UpperRight,
-    /// Upper left corner.
-    UpperLeft,
-    /// Lower right corner.
-    LowerRight,
-    /// Lower left corner.
-    LowerLeft,
-    /// Upper middle.
-    UpperMiddle,
-    /// Lower middle.
-    LowerMiddle,
-    /// No legend.
-    Hidden,
-}
-
-/// A heat map of cells `[x_edges[i], x_edges[i+1]] x [y_edges[j], y_edges[j+1]]` filled by a
-/// diverging colour scale (blue below 0, white at 0, red above), clipped to `range`, with a
-/// colour bar on the right of the panel. NaN cells are grey.
-#[derive(Debug, Clone, Default)]
-pub struct HeatMap {
-    /// Cell edges along x (`n + 1` for `n` columns).
-    pub x_edges: Vec<f64>,
-    /// Cell edges along y (`m + 1` for `m` rows).
-    pub y_edges: Vec<f64>,
-    /// `values[j][i]`: row `j` (y), column `i` (x).
-    pub values: Vec<Vec<f64>>,
-    /// What the colour means, with units (colour-bar label).
-    pub label: String,
-    /// Name of the y variable (for the CSV series names).
-    pub y_name: String,
-    /// Colour-scale limits; values outside take the end colours.
-    pub range: (f64, f64),
+fn color(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
 }
 
 impl HeatMap {
@@ -152,73 +59,6 @@ pub fn diverging(v: f64, (lo, hi): (f64, f64)) -> RGBColor {
     RGBColor(mix(end.0), mix(end.1), mix(end.2))
 }
 
-/// One set of axes.
-#[derive(Debug, Clone, Default)]
-pub struct Panel {
-    /// Caption above the axes.
-    pub title: String,
-    /// Horizontal axis label, with units.
-    pub x_label: String,
-    /// Vertical axis label, with units.
-    pub y_label: String,
-    /// Fixed horizontal range; from the data when `None`.
-    pub x_range: Option<(f64, f64)>,
-    /// Fixed vertical range; from the data when `None`.
-    pub y_range: Option<(f64, f64)>,
-    /// Draw `log10(y)`, ticks labelled with the values of `y`.
-    pub y_log: bool,
-    /// Draw `log10(x)`, ticks labelled with the values of `x`.
-    pub x_log: bool,
-    /// The curves.
-    pub series: Vec<Series>,
-    /// Shaded bands (drawn under the curves).
-    pub bands: Vec<Band>,
-    /// Vertical marker lines `(x, label)`.
-    pub vlines: Vec<(f64, String)>,
-    /// A horizontal reference line (e.g. `y = 0`).
-    pub hline: Option<f64>,
-    /// Lines of text written in the upper left corner.
-    pub notes: Vec<String>,
-    /// Where the legend goes.
-    pub legend: LegendPos,
-    /// A heat map drawn under everything else, with a colour bar.
-    pub heatmap: Option<HeatMap>,
-    /// Draw the bands as strips along the bottom of the axes, one strip per colour (for bands of
-    /// several series that overlap), instead of full-height shading.
-    pub band_strips: bool,
-}
-
-/// A whole figure: a grid of panels.
-#[derive(Debug, Clone)]
-pub struct Figure {
-    /// File stem (`fig3`).
-    pub name: String,
-    /// Title over the whole figure.
-    pub title: String,
-    /// Rows and columns of the panel grid.
-    pub grid: (usize, usize),
-    /// The panels, row by row.
-    pub panels: Vec<Panel>,
-    /// Pixel size of the PNG.
-    pub size: (u32, u32),
-}
-
-/// Colour-blind-safe palette (Okabe & Ito).
-pub const PALETTE: [RGBColor; 8] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-    RGBColor(0, 0, 0),
-    RGBColor(240, 228, 66),
-];
-
-fn color(i: usize) -> RGBColor {
-    PALETTE[i % PALETTE.len()]
-}
-
 impl Figure {
     /// Writes `NAME.svg`, `NAME.png` and `NAME.csv` into `dir`. Each file is written under a
     /// temporary name in `dir` and renamed into place once complete ([`write_atomically`]),
@@ -242,32 +82,8 @@ impl Figure {
         })?;
         let csv = dir.join(format!("{}.csv", self.name));
         write_atomically(&csv, |tmp| {
-            std::fs::write(tmp, self.csv()).map_err(|e| FigureError::Io(String::new(), e))
+            std::fs::write(tmp, self.csv()?).map_err(|e| FigureError::Io(String::new(), e))
         })
-    }
-
-    /// The numbers drawn, one row per point: `panel,series,x,y` (as given, before any log).
-    pub fn csv(&self) -> String {
-        let mut out = String::from("panel,series,x,y\n");
-        for (p, panel) in self.panels.iter().enumerate() {
-            if let Some(h) = &panel.heatmap {
-                for (j, row) in h.values.iter().enumerate() {
-                    let yc = 0.5 * (h.y_edges[j] + h.y_edges[j + 1]);
-                    let label = format!("{} at {} = {yc}", h.label, h.y_name).replace(',', ";");
-                    for (i, &v) in row.iter().enumerate() {
-                        let xc = 0.5 * (h.x_edges[i] + h.x_edges[i + 1]);
-                        let _ = writeln!(out, "{p},{label},{xc:e},{v:e}");
-                    }
-                }
-            }
-            for s in &panel.series {
-                let label = s.label.replace(',', ";");
-                for &(x, y) in &s.points {
-                    let _ = writeln!(out, "{p},{label},{x:e},{y:e}");
-                }
-            }
-        }
-        out
     }
 
     /// Draws onto any backend.
