@@ -6,4 +6,4 @@ pub mod model;
 pub mod render;
 
 pub use model::{Band, Figure, HeatMap, LegendPos, Panel, Series, Style};
-pub use render::{clip_run, diverging, register_font, write_atomically, PALETTE};
+pub use render::{clip_run, diverging, envelope, register_font, write_atomically, PALETTE};

@@ -203,6 +203,35 @@ fn draw_panel<DB: DrawingBackend>(
         }
         None => area.clone(),
     };
+    // Notes, and the labels of the marker lines, go in a caption strip under the axes, never
+    // over the data.
+    let caption_lines: Vec<String> = panel
+        .notes
+        .iter()
+        .cloned()
+        .chain(
+            panel
+                .vlines
+                .iter()
+                .map(|(x, label)| format!("dashed line at {}: {label}", format_tick(*x))),
+        )
+        .collect();
+    let caption_h = if caption_lines.is_empty() {
+        0
+    } else {
+        18 * caption_lines.len() as u32 + 8
+    };
+    let (area, caption) = area.split_vertically(area.dim_in_pixel().1.saturating_sub(caption_h));
+    let area = &area;
+    for (i, note) in caption_lines.iter().enumerate() {
+        caption
+            .draw(&Text::new(
+                note.clone(),
+                (90, 2 + 18 * i as i32),
+                ("sans-serif", 15).into_font(),
+            ))
+            .map_err(render_error)?;
+    }
     let (x0, x1) = panel
         .x_range
         .map(|(a, b)| (transform_x(panel, a), transform_x(panel, b)))
@@ -234,21 +263,30 @@ fn draw_panel<DB: DrawingBackend>(
         .y_label_area_size(78)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(render_error)?;
+    let y_decades = panel.y_log && y1 - y0 >= 2.0;
     let y_log = panel.y_log;
-    let y_formatter = move |v: &f64| {
-        if y_log {
-            format_tick(10f64.powf(*v))
+    let y_formatter = move |v: &f64| log_or_linear_tick(*v, y_log, y_decades);
+    let x_decades = panel.x_log && x1 - x0 >= 2.0;
+    let x_log = panel.x_log;
+    let x_formatter = move |v: &f64| log_or_linear_tick(*v, x_log, x_decades);
+    let decade_labels = |lo: f64, hi: f64, linear: usize| {
+        // One label per decade (at most 12), else plotters' default count.
+        let n = (hi.floor() - lo.ceil()) as usize + 1;
+        if n >= 2 {
+            n.min(12)
         } else {
-            format_tick(*v)
+            linear
         }
     };
-    let x_log = panel.x_log;
-    let x_formatter = move |v: &f64| {
-        if x_log {
-            format_tick(10f64.powf(*v))
-        } else {
-            format_tick(*v)
-        }
+    let x_labels = if x_decades {
+        decade_labels(x0, x1, 10)
+    } else {
+        10
+    };
+    let y_labels = if y_decades {
+        decade_labels(y0, y1, 10)
+    } else {
+        10
     };
     chart
         .configure_mesh()
@@ -258,6 +296,8 @@ fn draw_panel<DB: DrawingBackend>(
         .axis_desc_style(("sans-serif", 17).into_font())
         .x_label_formatter(&x_formatter)
         .y_label_formatter(&y_formatter)
+        .x_labels(x_labels)
+        .y_labels(y_labels)
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(render_error)?;
@@ -315,7 +355,7 @@ fn draw_panel<DB: DrawingBackend>(
             ))
             .map_err(render_error)?;
     }
-    for (i, (x, label)) in panel.vlines.iter().enumerate() {
+    for (x, _) in &panel.vlines {
         let x = &transform_x(panel, *x);
         let c = RGBColor(90, 90, 90);
         chart
@@ -326,16 +366,8 @@ fn draw_panel<DB: DrawingBackend>(
                 c.stroke_width(1),
             ))
             .map_err(render_error)?;
-        // Labels near the bottom (above the band strips), clear of the notes at the top.
-        let ty = y0 + (0.13 + 0.05 * i as f64) * (y1 - y0);
-        chart
-            .draw_series(std::iter::once(Text::new(
-                label.clone(),
-                (*x, ty),
-                ("sans-serif", 14).into_font().color(&c),
-            )))
-            .map_err(render_error)?;
     }
+    let columns = chart.plotting_area().dim_in_pixel().0 as usize;
     for s in &panel.series {
         let c = color(s.color);
         let pts: Vec<(f64, f64)> = s
@@ -366,8 +398,32 @@ fn draw_panel<DB: DrawingBackend>(
                     .split(|p| !p.1.is_finite() || !p.0.is_finite())
                     .filter(|r| !r.is_empty())
                     .flat_map(|r| clip_run(r, (x0, x1), (y0, y1)))
+                    .map(|r| envelope(&r, (x0, x1), columns))
                     .collect();
                 for clipped in runs {
+                    if s.style == Style::Line && oscillates_faster_than(&clipped, (x0, x1), columns)
+                    {
+                        // Too fast to draw as a line: the band between its running extremes.
+                        let cells = band_columns(&clipped, (x0, x1), columns, 6);
+                        let anno = chart
+                            .draw_series(
+                                cells
+                                    .into_iter()
+                                    .map(|(a, b)| Rectangle::new([a, b], c.filled())),
+                            )
+                            .map_err(render_error)?;
+                        if first {
+                            anno.label(format!("{} (envelope)", s.label))
+                                .legend(move |(x, y)| {
+                                    Rectangle::new(
+                                        [(x, y - 5), (x + 20, y + 5)],
+                                        c.mix(0.85).filled(),
+                                    )
+                                });
+                            first = false;
+                        }
+                        continue;
+                    }
                     let anno = if s.style == Style::Line {
                         chart
                             .draw_series(LineSeries::new(clipped, c.stroke_width(2)))
@@ -404,20 +460,129 @@ fn draw_panel<DB: DrawingBackend>(
             .draw()
             .map_err(render_error)?;
     }
-    for (i, note) in panel.notes.iter().enumerate() {
-        let pos = (
-            x0 + 0.02 * (x1 - x0),
-            y1 - (0.05 + 0.065 * i as f64) * (y1 - y0),
-        );
-        chart
-            .draw_series(std::iter::once(Text::new(
-                note.clone(),
-                pos,
-                ("sans-serif", 14).into_font(),
-            )))
-            .map_err(render_error)?;
-    }
     Ok(())
+}
+
+/// A polyline reduced to what `columns` pixel columns can show: where more than two points fall
+/// in one column, only the first, the smallest and the largest `y` of that column are kept, in
+/// the order they occur. A fast oscillation is then drawn as its min/max envelope instead of
+/// aliasing into gaps, and a slow curve (at most two points per column) is kept whole.
+pub fn envelope(run: &[(f64, f64)], (x0, x1): (f64, f64), columns: usize) -> Vec<(f64, f64)> {
+    if columns == 0 || run.len() <= 2 * columns || x1 <= x0 {
+        return run.to_vec();
+    }
+    let column = |x: f64| (((x - x0) / (x1 - x0)) * columns as f64).floor() as i64;
+    let mut out = Vec::with_capacity(4 * columns);
+    let mut start = 0;
+    while start < run.len() {
+        let c = column(run[start].0);
+        let mut end = start + 1;
+        while end < run.len() && column(run[end].0) == c {
+            end += 1;
+        }
+        let bucket = &run[start..end];
+        if bucket.len() <= 3 {
+            out.extend_from_slice(bucket);
+        } else {
+            let (mut lo, mut hi) = (0, 0);
+            for (i, p) in bucket.iter().enumerate() {
+                if p.1 < bucket[lo].1 {
+                    lo = i;
+                }
+                if p.1 > bucket[hi].1 {
+                    hi = i;
+                }
+            }
+            let mut keep = vec![0, lo, hi, bucket.len() - 1];
+            keep.sort_unstable();
+            keep.dedup();
+            out.extend(keep.into_iter().map(|i| bucket[i]));
+        }
+        start = end;
+    }
+    out
+}
+
+/// True when `run` crosses its mean more often than once per six pixel columns: a line would
+/// then be a moire of strokes, and the renderer draws the band of its extremes instead.
+fn oscillates_faster_than(run: &[(f64, f64)], (x0, x1): (f64, f64), columns: usize) -> bool {
+    if run.len() < 8 || columns == 0 {
+        return false;
+    }
+    let span = (run[run.len() - 1].0 - run[0].0) / (x1 - x0);
+    let mean = run.iter().map(|p| p.1).sum::<f64>() / run.len() as f64;
+    let crossings = run
+        .windows(2)
+        .filter(|w| (w[0].1 - mean) * (w[1].1 - mean) < 0.0)
+        .count();
+    crossings as f64 > span * columns as f64 / 6.0
+}
+
+/// For each pixel column that `run` reaches, the rectangle from the running minimum to the
+/// running maximum of `run` over `window` columns around it (corners `(x_left, lo)` and
+/// `(x_right, hi)`).
+fn band_columns(
+    run: &[(f64, f64)],
+    (x0, x1): (f64, f64),
+    columns: usize,
+    window: usize,
+) -> Vec<((f64, f64), (f64, f64))> {
+    let col = |x: f64| ((((x - x0) / (x1 - x0)) * columns as f64).floor() as usize).min(columns);
+    let mut lo = vec![f64::INFINITY; columns + 1];
+    let mut hi = vec![f64::NEG_INFINITY; columns + 1];
+    for p in run {
+        let c = col(p.0);
+        lo[c] = lo[c].min(p.1);
+        hi[c] = hi[c].max(p.1);
+    }
+    let used: Vec<usize> = (0..=columns).filter(|&c| lo[c].is_finite()).collect();
+    let x_of = |c: usize| x0 + c as f64 / columns as f64 * (x1 - x0);
+    let extreme = |c: usize, upper: bool| {
+        let (a, b) = (c.saturating_sub(window / 2), (c + window / 2).min(columns));
+        (a..=b)
+            .filter(|&k| lo[k].is_finite())
+            .map(|k| if upper { hi[k] } else { lo[k] })
+            .fold(
+                if upper {
+                    f64::NEG_INFINITY
+                } else {
+                    f64::INFINITY
+                },
+                |m, v| {
+                    if upper {
+                        m.max(v)
+                    } else {
+                        m.min(v)
+                    }
+                },
+            )
+    };
+    used.iter()
+        .map(|&c| {
+            (
+                (x_of(c), extreme(c, false)),
+                // Three columns wide: neighbours overlap, so no pixel column is left out by
+                // rounding (a rectangle narrower than a pixel may cover none).
+                (x_of(c + 3).min(x1), extreme(c, true)),
+            )
+        })
+        .collect()
+}
+
+/// A tick label: on a log axis spanning decades, `1e-8` at each whole decade and nothing
+/// between; otherwise the value (of `10^v` on a log axis).
+fn log_or_linear_tick(v: f64, log: bool, decades: bool) -> String {
+    if decades {
+        if (v - v.round()).abs() < 1e-9 {
+            format!("1e{}", v.round() as i64)
+        } else {
+            String::new()
+        }
+    } else if log {
+        format_tick(10f64.powf(v))
+    } else {
+        format_tick(v)
+    }
 }
 
 /// The parts of the polyline `run` inside the rectangle `[x0, x1] x [y0, y1]` (Liang-Barsky
@@ -536,5 +701,43 @@ fn format_tick(v: f64) -> String {
         } else {
             s.to_string()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::envelope;
+
+    /// 80 Hz over 3 s sampled every 0.1 ms (30 000 points) into 1000 columns: each column of
+    /// 3 ms holds a quarter of a period or more, so its extremes are those of the sine,
+    /// `+-1`, to within the sampling (`1 - cos(2 pi 80 * 5e-5) < 1e-3`).
+    #[test]
+    fn envelope_keeps_each_columns_extremes_and_bounds_the_points() {
+        let run: Vec<(f64, f64)> = (0..=30_000)
+            .map(|k| {
+                let t = k as f64 * 1e-4;
+                (t, (2.0 * std::f64::consts::PI * 80.0 * t).sin())
+            })
+            .collect();
+        let e = envelope(&run, (0.0, 3.0), 1000);
+        assert!(e.len() <= 4 * 1001, "{}", e.len());
+        let max = e.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        let min = e.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+        assert!(max > 1.0 - 1e-3 && min < -1.0 + 1e-3);
+        // In every column the kept extremes are the samples' extremes.
+        let col = |x: f64| (((x / 3.0) * 1000.0).floor() as usize).min(1000);
+        let mut want = vec![(f64::MAX, f64::MIN); 1001];
+        let mut got = want.clone();
+        for (points, acc) in [(&run, &mut want), (&e, &mut got)] {
+            for p in points.iter() {
+                let a = &mut acc[col(p.0)];
+                *a = (a.0.min(p.1), a.1.max(p.1));
+            }
+        }
+        assert_eq!(want, got);
+        // Points stay in time order, and a sparse curve is kept whole.
+        assert!(e.windows(2).all(|w| w[0].0 <= w[1].0));
+        let sparse: Vec<(f64, f64)> = (0..100).map(|k| (k as f64, k as f64)).collect();
+        assert_eq!(envelope(&sparse, (0.0, 99.0), 1000), sparse);
     }
 }
