@@ -112,11 +112,14 @@ fn offenders(files: &[PathBuf], needles: &[String]) -> Vec<String> {
 #[test]
 fn no_tracked_file_names_a_sibling_checkout_or_an_absolute_path() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let files = git_files(root).unwrap_or_else(|| {
-        let mut v = Vec::new();
-        walk(root, &mut v);
-        v
-    });
+    // An unpacked crate inside another checkout (target/package/) is not tracked there: walk it.
+    let files = git_files(root)
+        .filter(|f| f.iter().any(|p| p.ends_with("Cargo.toml")))
+        .unwrap_or_else(|| {
+            let mut v = Vec::new();
+            walk(root, &mut v);
+            v
+        });
     assert!(
         files.iter().any(|f| f.ends_with("Cargo.toml")),
         "no files found under {}",
