@@ -8,7 +8,7 @@
 //!   system for the `spectral` crate.
 //! - [`driveline`]: a vehicle driveline with the extended DR on its output shaft (Figs. 7-8).
 //! - [`problem`]: TOML problem files (format: `docs/cli.md`).
-//! - [`reference`]: reference data of `docs/data/` (the JiTCDDE problem's final state).
+//! - [`reference`](mod@reference): reference data of `docs/data/` (the JiTCDDE problem's final state).
 //! - [`stability`]: certified spectral abscissa by two independent methods.
 //! - [`sweep`]: stability sweeps over the tuned frequency, stable intervals with refined ends.
 //! - [`simulation`]: linear delay systems with harmonic forcing as `integrators::DdeSystem`.

@@ -1,4 +1,4 @@
-//! Problem files: one TOML section describing a delay system (design document §4).
+//! Problem files: one TOML section describing a delay system (`docs/cli.md`, "Problem files").
 //!
 //! ```toml
 //! [quasi_polynomial]            # h(s) = sum_j p_j(s) exp(-s tau_j), ascending powers of s

@@ -1,4 +1,5 @@
-//! The `dde` command line (the contract of the design document, §4).
+//! The `dde` command line; its contract (subcommands, arguments, problem files, JSON fields)
+//! is `docs/cli.md` in the repository.
 //!
 //! Every subcommand prints a readable table by default and one JSON object with `--json`.
 //! Errors go to stderr; bad input exits with status 2, a failed computation with 1.

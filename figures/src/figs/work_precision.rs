@@ -40,7 +40,7 @@ pub fn reference() -> Result<ReferenceState, FigureError> {
     })
 }
 
-/// The error of a final state: `max_j |x_j - ref_j| / scale_j` against [`reference`]
+/// The error of a final state: `max_j |x_j - ref_j| / scale_j` against [`reference()`]
 /// (infinite if the reference cannot be read).
 pub fn error(x: &[f64]) -> f64 {
     reference().map_or(f64::INFINITY, |r| r.error(x))
