@@ -1,6 +1,6 @@
-//! The repository runs from a clone: no tracked file names a sibling checkout (`../shared`) or an
-//! absolute path of a developer's machine (a home directory, a work or temporary folder, or the
-//! folder this checkout lives in).
+//! The repository runs from a clone: no tracked file names a sibling checkout (the shared folder
+//! beside the repository) or an absolute path of a developer's machine (a home directory, a work
+//! or temporary folder, or the folder this checkout lives in).
 //!
 //! In a git checkout the files are those of `git ls-files`; otherwise (an unpacked crate, a
 //! source archive) every file under the package root except build output and version-control
