@@ -12,7 +12,8 @@
 //!   derivatives, `[parameters]`.
 //! - [`nonlinear`]: nonlinear delay systems from their equations: simulation, equilibria by
 //!   Newton, exact linearisation.
-//! - [`problem`]: TOML problem files.
+//! - [`problem`]: TOML problem files (format: `docs/cli.md`).
+//! - [`reference`](mod@reference): reference data of `docs/data/` (the JiTCDDE problem's final state).
 //! - [`stability`]: certified spectral abscissa by two independent methods.
 //! - [`study`]: parameter studies of any problem: sweeps, stable intervals, crossings.
 //! - [`sweep`]: the resonator's sweep over the tuned frequency (a [`study::sweep`] family).
@@ -30,6 +31,7 @@ pub mod harmonic;
 pub mod nonlinear;
 pub mod params;
 pub mod problem;
+pub mod reference;
 pub mod simulation;
 pub mod stability;
 pub mod study;

@@ -73,3 +73,8 @@ pub fn all_roots(problem: &Problem, region: &Region) -> Result<RootsResult, Spec
 pub fn rightmost_root(problem: &Problem) -> Result<roots::Rightmost, SpectralError> {
     roots::rightmost(problem, &roots::RightmostOptions::default())
 }
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -1,4 +1,5 @@
-//! The `dde` command line (the contract of the design document, §4).
+//! The `dde` command line; its contract (subcommands, arguments, problem files, JSON fields)
+//! is `docs/cli.md` in the repository.
 //!
 //! Every subcommand prints a readable table by default and one JSON object with `--json`.
 //! Errors go to stderr; bad input exits with status 2, a failed computation with 1.
@@ -7,9 +8,13 @@
 //! a file-size limit) is reported as `error: writing output: ...` with status 1. A closed pipe
 //! (`dde roots ... | head -1`) is not an error: the command stops quietly with status 0, as the
 //! reader asked for no more.
+//!
+//! The subcommands, their arguments, the problem-file format and the JSON fields are described
+//! in `docs/cli.md` of the repository; the JSON Schemas of the outputs are in `docs/schemas/`.
 
 mod chart;
 mod equilibrium;
+mod json;
 mod merge;
 mod plot;
 mod roots;
@@ -18,12 +23,13 @@ mod simulate;
 mod study;
 mod sweep;
 mod tune;
+mod values;
 
 use std::ffi::OsString;
 use std::io::{self, Write};
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 /// An error ending a command, with its exit status.
 #[derive(Debug)]
@@ -92,17 +98,35 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Gains and delay of a delayed resonator tuned at one frequency.
+    #[command(after_help = "Examples:
+  dde tune --variant extended --freq-hz 80 --branch 2 --json
+  dde tune --variant classical --wbar 1.0 --param k_a=300")]
     Tune(tune::TuneArgs),
     /// Validate a problem file and print what it describes.
+    #[command(after_help = "Examples:
+  dde show docs/examples/resonator.toml
+  dde show docs/examples/neutral.toml --json")]
     Show(show::ShowArgs),
     /// Every characteristic root in a region, certified by the argument principle.
+    #[command(after_help = "Examples:
+  dde roots docs/examples/resonator.toml --region -200,20,0,3000 --method qpmr
+  dde roots docs/examples/retarded_scalar.toml --region -1,0,0,2 --method newton --guess -0.3,1.3")]
     Roots(roots::RootsArgs),
     /// The certified spectral abscissa (rightmost root) and stability.
+    #[command(after_help = "Examples:
+  dde abscissa docs/examples/resonator.toml
+  dde abscissa docs/examples/resonator.toml --method qpmr --json")]
     Abscissa(roots::AbscissaArgs),
     /// Integrate a linear system or a forced resonator (CSV with --csv).
+    #[command(after_help = "Examples:
+  dde simulate docs/examples/resonator.toml --t-end 2 --csv > th.csv
+  dde simulate docs/examples/resonator.toml --t-end 2 --method method-of-steps --rtol 1e-10")]
     Simulate(simulate::SimulateArgs),
     /// The certified spectral abscissa over a range of tuned frequencies, and the stable
     /// intervals with refined ends.
+    #[command(after_help = "Examples:
+  dde sweep --variant classical --wbar 0.3,3,541 --json
+  dde sweep --variant extended --alpha 0.5 --wbar 0.5,2,61")]
     Sweep(sweep::SweepArgs),
     /// A stability chart in two parameters of a problem file: certified abscissa on a grid and
     /// the boundary curves traced by continuation.
@@ -111,6 +135,14 @@ enum Command {
     Merge(merge::MergeArgs),
     /// The equilibrium of a nonlinear system by Newton's method.
     Equilibrium(equilibrium::EquilibriumArgs),
+    /// Print a shell completion script on stdout.
+    #[command(after_help = "Examples:
+  dde completions bash > ~/.local/share/bash-completion/completions/dde
+  dde completions zsh > ~/.zfunc/_dde")]
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
 }
 
 /// Runs the command line with the process arguments, stdout and stderr.
@@ -161,6 +193,7 @@ where
         Command::Chart(args) => chart::run(&args),
         Command::Merge(args) => merge::run(&args),
         Command::Equilibrium(args) => equilibrium::run(&args),
+        Command::Completions { shell } => completions(shell, out),
     };
     let written = result.and_then(|text| {
         if !text.is_empty() {
@@ -172,6 +205,15 @@ where
         Ok(()) => 0,
         Err(e) => report(&e, err),
     }
+}
+
+/// Writes the completion script of `shell`. It is generated in memory first because
+/// `clap_complete` panics on a failed write (a closed pipe).
+fn completions(shell: clap_complete::Shell, out: &mut dyn Write) -> Result<String, CliError> {
+    let mut script = Vec::new();
+    clap_complete::generate(shell, &mut Cli::command(), "dde", &mut script);
+    out.write_all(&script).map_err(|e| CliError::output(&e))?;
+    Ok(String::new())
 }
 
 /// Bad input from the root finders names what it is about: `--region` for a region, `--method`

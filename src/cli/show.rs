@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use serde_json::json;
 
-use super::CliError;
+use super::{json, CliError};
 use crate::problem::{Problem, ProblemKind};
 
 /// Arguments of `dde show`.
@@ -19,6 +19,7 @@ pub struct ShowArgs {
 }
 
 pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
+    let start = std::time::Instant::now();
     let problem = Problem::from_file(&args.file)?;
     // A nonlinear system without an equilibrium is a numerical failure (exit 1).
     if let ProblemKind::Nonlinear(nl) = &problem.kind {
@@ -62,7 +63,8 @@ pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
             v["states"] = json!(nl.system.states());
             v["equilibrium"] = json!(eq.state);
         }
-        return Ok(v.to_string());
+        v["stats"] = json::stats(start.elapsed().as_secs_f64(), json!({}));
+        return Ok(json::document("show", json::SHOW_UNITS, v).to_string());
     }
     let mut out = vec![
         format!("file      {}", problem.path.display()),

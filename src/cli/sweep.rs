@@ -12,7 +12,7 @@ use super::study::{
     sweep_json, Progress,
 };
 use super::tune::parameters_with_overrides;
-use super::{fmt_num, CliError};
+use super::{fmt_num, json, CliError};
 use crate::error::Error;
 use crate::study::shard::{point_to_part, Shard};
 use crate::study::sweep as engine;
@@ -33,12 +33,12 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// classical, extended or passive (the resonator's shorthand, without FILE).
-    #[arg(long)]
+    /// The resonator's feedback law (its shorthand, without FILE).
+    #[arg(long, value_parser = super::values::variant())]
     variant: Option<Variant>,
     /// MIN,MAX,POINTS of the normalised frequency wbar = w / sqrt(k_a/J_a) (with --variant).
-    #[arg(long)]
-    wbar: Option<String>,
+    #[arg(long, value_delimiter = ',', value_name = "MIN,MAX,POINTS")]
+    wbar: Option<Vec<f64>>,
     /// Tuning parameter alpha of the extended DR.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     alpha: f64,
@@ -59,15 +59,16 @@ pub struct SweepArgs {
     json: bool,
 }
 
-fn parse_range(text: &str) -> Result<(f64, f64, usize), CliError> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    let bad = || CliError::input(format!("--wbar `{text}`: expected MIN,MAX,POINTS"));
-    if parts.len() != 3 {
-        return Err(bad());
+fn parse_range(values: &[f64]) -> Result<(f64, f64, usize), CliError> {
+    let v = super::values::exactly(values, 3, "--wbar", "MIN,MAX,POINTS")?;
+    let text = v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+    let (min, max) = (v[0], v[1]);
+    if !(v[2].fract() == 0.0 && v[2] >= 0.0 && v[2] <= u32::MAX as f64) {
+        return Err(CliError::input(format!(
+            "--wbar `{text}`: POINTS must be a whole number"
+        )));
     }
-    let min: f64 = parts[0].parse().map_err(|_| bad())?;
-    let max: f64 = parts[1].parse().map_err(|_| bad())?;
-    let points: usize = parts[2].parse().map_err(|_| bad())?;
+    let points = v[2] as usize;
     if !min.is_finite() || !max.is_finite() {
         return Err(CliError::input(format!(
             "--wbar `{text}`: MIN and MAX must be finite"
@@ -255,7 +256,7 @@ fn run_vary(args: &SweepArgs, file: &Path, vary: &str) -> Result<String, CliErro
     Ok(out.join("\n"))
 }
 
-fn run_variant(args: &SweepArgs, variant: Variant, wbar: &str) -> Result<String, CliError> {
+fn run_variant(args: &SweepArgs, variant: Variant, wbar: &[f64]) -> Result<String, CliError> {
     if args.shard.is_some() {
         return Err(CliError::input(
             "--shard applies to FILE --vary (and chart), not to --variant",
@@ -305,23 +306,23 @@ fn run_variant(args: &SweepArgs, variant: Variant, wbar: &str) -> Result<String,
             "variant": s.variant.to_string(),
             "alpha": s.alpha,
             "branch": s.branch,
-            "wbar": {"min": min, "max": max, "points": points},
+            "wbar": json::range(min, max, points),
             "points": pts,
             "stable_intervals": s.stable_intervals.iter().map(|i| i.bounds()).collect::<Vec<_>>(),
             "interval_ends": s.stable_intervals.iter()
                 .map(|i| json!({"lo": end_json(&i.lo.to_end(), "wbar"), "hi": end_json(&i.hi.to_end(), "wbar")}))
                 .collect::<Vec<_>>(),
             "crossings": crossings_json(&s.crossings),
-            "stats": {
+            "stats": json::stats(s.stats.points_s + s.stats.refine_s, json!({
                 "points_wall_time_s": s.stats.points_s,
                 "refine_wall_time_s": s.stats.refine_s,
                 "evaluations": s.stats.evaluations,
                 "warm_starts": s.stats.warm_starts,
                 "cold_starts": s.stats.cold_starts,
                 "chunk": options.chunk_size,
-            },
+            })),
         });
-        return Ok(v.to_string());
+        return Ok(json::document("sweep", json::SWEEP_UNITS, v).to_string());
     }
     let mut out = vec![format!(
         "{} DR, alpha = {}, branch {}: {} points in wbar [{}, {}]",
