@@ -43,13 +43,20 @@ fn help_lists_the_names_each_crate_registers() {
     for name in spectral::roots::finder_names() {
         assert!(roots.contains(name), "roots --help misses {name}");
     }
-    assert!(roots.contains("[possible values: qpmr, spectral, newton, auto]"));
+    // Each registry row is listed with its one-line description.
+    for f in spectral::roots::registry() {
+        assert!(
+            roots.contains(&format!("- {}:", f.name)) && roots.contains(f.about),
+            "{roots}"
+        );
+    }
     let simulate = stdout(&["simulate", "--help"]);
-    let listed = format!(
-        "[possible values: {}]",
-        integrators::INTEGRATOR_NAMES.join(", ")
-    );
-    assert!(simulate.contains(&listed), "{simulate}");
+    for e in integrators::registry() {
+        assert!(
+            simulate.contains(&format!("- {}:", e.name)) && simulate.contains(e.about),
+            "{simulate}"
+        );
+    }
     assert!(simulate.contains("[default: 1e-8]"), "{simulate}");
     assert!(simulate.contains("[default: 1e-10]"));
     assert!(!simulate.contains("0.00000001"));

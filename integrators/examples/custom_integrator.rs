@@ -9,7 +9,7 @@
 //! Equations*, OUP 2003, for the continuous extension). Delays shorter than the step are
 //! refused, so the harness leaves out the gallery problem that needs them.
 //!
-//! Run with `cargo run -p integrators --example custom_integrator`; the test
+//! Run with `cargo run -p dde-integrators --example custom_integrator`; the test
 //! `integrators/tests/custom_integrator.rs` runs it too.
 
 use integrators::testing::{check_integrator, CheckSettings};

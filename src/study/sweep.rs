@@ -457,9 +457,12 @@ struct Context<'a> {
 }
 
 /// `a(p)` for Brent, warm-started from the roots of the stable grid point next to the end.
+/// `a(p)` for Brent. It counts its own evaluations: argmin's `cost_count` is kept only when
+/// counting is switched on for the executor, and reads 0 otherwise.
 struct AbscissaCost<'a> {
     family: &'a dyn Family,
     guesses: Vec<Complex64>,
+    evaluations: &'a std::cell::Cell<u64>,
 }
 
 impl CostFunction for AbscissaCost<'_> {
@@ -467,6 +470,7 @@ impl CostFunction for AbscissaCost<'_> {
     type Output = f64;
 
     fn cost(&self, p: &f64) -> Result<f64, argmin::core::Error> {
+        self.evaluations.set(self.evaluations.get() + 1);
         match abscissa_at(self.family, *p, AbscissaMethod::Spectral, &self.guesses) {
             Ok(Some(a)) => Ok(a.abscissa),
             Ok(None) => Err(argmin::core::Error::msg(format!(
@@ -521,9 +525,11 @@ impl Context<'_> {
             .map(|a| a.located.iter().map(|r| r.value).collect::<Vec<_>>())
             .unwrap_or_default();
         let (a, b) = (p_in.value.min(p_out.value), p_in.value.max(p_out.value));
+        let evaluations = std::cell::Cell::new(0);
         let cost = AbscissaCost {
             family: self.family,
             guesses: guesses.clone(),
+            evaluations: &evaluations,
         };
         let solver = BrentRoot::new(a, b, self.options.end_tolerance);
         // A failed refinement (an abscissa that could not be computed inside the bracket)
@@ -534,12 +540,7 @@ impl Context<'_> {
         else {
             return Ok(at_grid(EndKind::Uncertified, p_out.value));
         };
-        let brent_evaluations = res
-            .state()
-            .get_func_counts()
-            .get("cost_count")
-            .copied()
-            .unwrap_or(0);
+        let brent_evaluations = evaluations.get();
         let end = res
             .state()
             .get_best_param()

@@ -32,7 +32,7 @@
 //!
 //! # The constants
 //! Measured on the project's machine (2 cores shared with other builds; times vary by up to 2x
-//! between runs) by `RUNS=5 cargo run --release -p spectral --example cost_constants` (medians
+//! between runs) by `RUNS=5 cargo run --release -p dde-spectral --example cost_constants` (medians
 //! of 5 runs each, three sessions):
 //! - dense real eigenvalues of collocation matrices of the benchmark of dimension 408, 608, 808:
 //!   0.95-1.4, 0.93-1.45, 0.8-2.0 ns per `size^3` (about 4 ns at 208, where the sequential

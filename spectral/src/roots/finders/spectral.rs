@@ -38,7 +38,7 @@
 //! doubling retry never exceeds `max_eigenproblem_size` either (it stops with
 //! [`StopReason::BudgetExhausted`]).
 //!
-//! Measured (`cargo run --release -p spectral --example cost_constants`, medians of 5):
+//! Measured (`cargo run --release -p dde-spectral --example cost_constants`, medians of 5):
 //! - `s + e^{-s}` over `[-10, 2] x [0, 3000]` (one collocation would need `N = 1553`): 61
 //!   windows of `N = 25`, all 478 roots certified (Lambert W values to `1e-12`) in about 15 ms
 //!   (`spectral/tests/large_delay.rs`).
