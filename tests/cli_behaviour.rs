@@ -27,13 +27,15 @@ fn json(args: &[&str]) -> serde_json::Value {
     serde_json::from_str(&stdout(args)).expect("one JSON object")
 }
 
-const SUBCOMMANDS: [&str; 7] = [
+const SUBCOMMANDS: [&str; 9] = [
     "tune",
     "show",
     "roots",
     "abscissa",
     "simulate",
     "sweep",
+    "chart",
+    "equilibrium",
     "completions",
 ];
 

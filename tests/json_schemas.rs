@@ -173,6 +173,32 @@ fn every_subcommand_output_matches_its_schema() {
         ("show", &["show", "docs/examples/neutral.toml", "--json"]),
         ("show", &["show", "docs/examples/oscillator.toml", "--json"]),
         (
+            "sweep",
+            &[
+                "sweep",
+                "docs/examples/hayes.toml",
+                "--vary",
+                "b=-2,0.5,6",
+                "--json",
+            ],
+        ),
+        (
+            "chart",
+            &[
+                "chart",
+                "docs/examples/hayes.toml",
+                "--x",
+                "a=-2,0.9,5",
+                "--y",
+                "b=-2,1,5",
+                "--json",
+            ],
+        ),
+        (
+            "equilibrium",
+            &["equilibrium", "docs/examples/mackey_glass.toml", "--json"],
+        ),
+        (
             "roots",
             &[
                 "roots",

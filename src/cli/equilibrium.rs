@@ -42,15 +42,17 @@ pub(crate) fn run(args: &EquilibriumArgs) -> Result<String, CliError> {
         .equilibrium()
         .map_err(|e| nonlinear_error(&problem, &e))?;
     if args.json {
-        return Ok(json!({
+        let v = json!({
             "file": problem.path.display().to_string(),
             "states": nl.system.states(),
             "state": eq.state,
             "residual": eq.residual,
             "iterations": eq.iterations,
             "guess": nl.guess,
-        })
-        .to_string());
+        });
+        return Ok(
+            super::json::document("equilibrium", super::json::EQUILIBRIUM_UNITS, v).to_string(),
+        );
     }
     let mut out = vec![format!("{:>12}  {:>24}", "state", "value")];
     for (name, v) in nl.system.states().iter().zip(&eq.state) {

@@ -69,6 +69,33 @@ pub(crate) const SWEEP_UNITS: &[(&str, &str)] = &[
     ("refine_wall_time_s", "s"),
 ];
 
+/// Units of `dde sweep FILE --vary --json` (the parameter's own unit is the problem file's).
+pub(crate) const STUDY_SWEEP_UNITS: &[(&str, &str)] = &[
+    ("value", "the parameter's unit"),
+    ("abscissa", "1/s"),
+    ("re", "1/s"),
+    ("im", "rad/s"),
+    ("omega", "rad/s"),
+    ("speed", "1/s per unit of the parameter"),
+];
+
+/// Units of `dde chart --json`.
+pub(crate) const CHART_UNITS: &[(&str, &str)] = &[
+    ("x", "the x parameter's unit"),
+    ("y", "the y parameter's unit"),
+    ("abscissa", "1/s"),
+    ("boundaries.points", "[x, y, omega in rad/s]"),
+];
+
+/// Units of `dde equilibrium --json`.
+pub(crate) const EQUILIBRIUM_UNITS: &[(&str, &str)] = &[
+    ("state", "the states' units"),
+    (
+        "residual",
+        "the equations' units (max norm of f at the state)",
+    ),
+];
+
 /// Adds `schema_version`, `command` and `units` to a subcommand's object.
 pub(crate) fn document(command: &str, units: &[(&str, &str)], mut body: Value) -> Value {
     let units: Map<String, Value> = units

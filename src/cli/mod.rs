@@ -122,18 +122,30 @@ enum Command {
   dde simulate docs/examples/resonator.toml --t-end 2 --csv > th.csv
   dde simulate docs/examples/resonator.toml --t-end 2 --method method-of-steps --rtol 1e-10")]
     Simulate(simulate::SimulateArgs),
-    /// The certified spectral abscissa over a range of tuned frequencies, and the stable
-    /// intervals with refined ends.
+    /// The certified spectral abscissa along a parameter of a problem file (or over the
+    /// resonator's tuned frequency), the stable intervals with refined ends, and the crossings.
     #[command(after_help = "Examples:
+  dde sweep docs/examples/hayes.toml --vary b=-2,0.5,26 --json
   dde sweep --variant classical --wbar 0.3,3,541 --json
   dde sweep --variant extended --alpha 0.5 --wbar 0.5,2,61")]
     Sweep(sweep::SweepArgs),
     /// A stability chart in two parameters of a problem file: certified abscissa on a grid and
     /// the boundary curves traced by continuation.
+    #[command(after_help = "Examples:
+  dde chart docs/examples/hayes.toml --x a=-2,0.9,12 --y b=-3,1.5,12 --json
+  dde chart docs/examples/delayed_feedback.toml --x tau=0.1,20,16 --y k=0.01,1,16")]
     Chart(chart::ChartArgs),
     /// Join the parts of a sharded sweep or chart into the unsharded run's JSON.
+    #[command(
+        after_help = "Example (a study in 4 parts, e.g. the tasks of a SLURM job array):
+  dde chart FILE --x a=-2,1,100 --y b=-3,1,100 --shard K/4 > part-K.json   (K = 1..4)
+  dde merge part-1.json part-2.json part-3.json part-4.json > chart.json"
+    )]
     Merge(merge::MergeArgs),
     /// The equilibrium of a nonlinear system by Newton's method.
+    #[command(after_help = "Examples:
+  dde equilibrium docs/examples/mackey_glass.toml --json
+  dde equilibrium docs/examples/neuron.toml")]
     Equilibrium(equilibrium::EquilibriumArgs),
     /// Print a shell completion script on stdout.
     #[command(after_help = "Examples:

@@ -212,7 +212,7 @@ pub(crate) fn crossings_json(c: &[Crossing]) -> Value {
 
 /// The JSON of `dde sweep FILE --vary` (no wall times: a merged run prints the same bytes).
 pub(crate) fn sweep_json(file: &str, axis: &Axis, s: &FamilySweep) -> Value {
-    json!({
+    let body = json!({
         "file": file,
         "parameter": axis.name,
         "range": {"min": axis.min, "max": axis.max, "points": axis.points},
@@ -229,7 +229,8 @@ pub(crate) fn sweep_json(file: &str, axis: &Axis, s: &FamilySweep) -> Value {
             .map(|i| json!({"lo": end_json(&i.lo, "value"), "hi": end_json(&i.hi, "value")}))
             .collect::<Vec<_>>(),
         "crossings": crossings_json(&s.crossings),
-    })
+    });
+    super::json::document("sweep", super::json::STUDY_SWEEP_UNITS, body)
 }
 
 fn axis_json(a: &Axis) -> Value {
@@ -244,7 +245,7 @@ pub(crate) fn chart_json(file: &str, c: &Chart) -> Value {
             .map(|r| r.points.iter().map(f).collect::<Vec<_>>())
             .collect()
     };
-    json!({
+    let body = json!({
         "file": file,
         "x": axis_json(&c.x),
         "y": axis_json(&c.y),
@@ -258,5 +259,6 @@ pub(crate) fn chart_json(file: &str, c: &Chart) -> Value {
             "confirmed": b.confirmed.iter().all(|&ok| ok),
             "unconfirmed_points": b.confirmed.iter().filter(|&&ok| !ok).count(),
         })).collect::<Vec<_>>(),
-    })
+    });
+    super::json::document("chart", super::json::CHART_UNITS, body)
 }
