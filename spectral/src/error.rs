@@ -129,6 +129,30 @@ pub enum SpectralError {
         /// The non-finite value.
         value: f64,
     },
+    /// A sparse matrix entry outside the matrix.
+    #[error(
+        "{what}: index ({row}, {col}) outside the {rows} x {cols} matrix (indices are 0-based)"
+    )]
+    IndexOutOfRange {
+        /// Which entry.
+        what: String,
+        /// Its row.
+        row: usize,
+        /// Its column.
+        col: usize,
+        /// The matrix's rows.
+        rows: usize,
+        /// The matrix's columns.
+        cols: usize,
+    },
+    /// A sparse LU factorisation failed (the matrix is structurally singular).
+    #[error("sparse LU of {what} failed: {reason}")]
+    SparseLu {
+        /// Which matrix.
+        what: String,
+        /// Why.
+        reason: String,
+    },
     /// An unknown method name.
     #[error("unknown method `{0}`")]
     UnknownMethod(String),
@@ -177,6 +201,7 @@ impl SpectralError {
             SpectralError::NonFinite { .. }
                 | SpectralError::NegativeDelay { .. }
                 | SpectralError::DimensionMismatch { .. }
+                | SpectralError::IndexOutOfRange { .. }
                 | SpectralError::ZeroQuasiPolynomial
                 | SpectralError::NotSquare { .. }
                 | SpectralError::InvalidRegion { .. }

@@ -45,6 +45,7 @@ pub mod lambert_w;
 pub mod linear_system;
 pub mod quasi_polynomial;
 pub mod roots;
+pub mod sparse;
 #[cfg(feature = "testing")]
 pub mod testing;
 
@@ -55,6 +56,7 @@ pub use nalgebra::DMatrix;
 pub use num_complex::Complex64;
 pub use quasi_polynomial::{DelayType, QuasiPolynomial};
 pub use roots::{finder_by_name, Problem, Region, Root, RootFinder, RootsResult};
+pub use sparse::{SparseDelaySystem, SparseDelayedTerm, SparseMatrix};
 
 /// All roots of `problem` in the closed rectangle `region`, certified by the argument principle,
 /// with the automatic finder ([`roots::AutoFinder`]) and default options.
