@@ -163,6 +163,34 @@ fn lagrange_coefficients(x: f64, nodes: usize, l: &mut [f64]) {
     }
 }
 
+/// The Lagrange coefficients `l_j(x)`, `j = 0..=N`, of the Chebyshev extremal nodes at
+/// `x in [-1, 1]` into `l` (length `N + 1`), by the second barycentric formula (module docs).
+pub fn lagrange_at(x: f64, nodes: usize, l: &mut [f64]) {
+    lagrange_coefficients(x, nodes, l);
+}
+
+/// The Chebyshev differentiation matrix `D` on `[-1, 1]` for the extremal nodes
+/// `x_j = cos(pi j / N)` (size `N + 1`; module docs: Trefethen's formula with the negative sum
+/// trick on the diagonal).
+pub fn chebyshev_differentiation(nodes: usize) -> DMatrix<f64> {
+    let c = |j: usize| if j == 0 || j == nodes { 2.0 } else { 1.0 };
+    let mut d = DMatrix::zeros(nodes + 1, nodes + 1);
+    for i in 0..=nodes {
+        let mut diagonal = 0.0;
+        for j in 0..=nodes {
+            if j == i {
+                continue;
+            }
+            let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
+            let v = c(i) / c(j) * sign / node_difference(i, j, nodes);
+            d[(i, j)] = v;
+            diagonal -= v;
+        }
+        d[(i, i)] = diagonal;
+    }
+    d
+}
+
 /// The Chebyshev collocation `A_N` of the infinitesimal generator (see the module docs), of size
 /// `n (N + 1)` with `N = nodes`; block `j` of the state is the value at
 /// `theta_j = tau_max (cos(pi j / N) - 1) / 2`.

@@ -6,6 +6,7 @@ use nalgebra::DMatrix;
 use super::exact_zero;
 use crate::characteristic::{Characteristic, Determinant};
 use crate::error::SpectralError;
+use crate::sparse::{SparseDelaySystem, SparseDeterminant};
 use crate::linear_system::{DelayedTerm, LinearDelaySystem, MAX_EXPANSION_DIM};
 use crate::quasi_polynomial::{DelayType, ErrorModel, QuasiPolynomial};
 
@@ -32,6 +33,7 @@ pub struct Problem {
 enum Function {
     QuasiPolynomial(QuasiPolynomial),
     Determinant(Determinant),
+    Sparse(SparseDeterminant),
 }
 
 /// Largest companion system built for a quasi-polynomial problem, in matrix entries summed
@@ -110,11 +112,37 @@ impl Problem {
         }
     }
 
+    /// A problem given by a large sparse system: its characteristic function is
+    /// [`SparseDeterminant`] (`det M(s)` by sparse LU, scaled so that it never overflows), and
+    /// [`crate::roots::rightmost`] takes its candidates from the shift-and-invert Arnoldi
+    /// method on the collocation instead of a dense eigenproblem. [`Problem::system`] is
+    /// `None` (no dense matrices are formed).
+    ///
+    /// # Errors
+    /// [`SpectralError::SparseLu`] when the fill-reducing ordering fails.
+    pub fn from_sparse_system(system: SparseDelaySystem) -> Result<Self, SpectralError> {
+        Ok(Self {
+            function: Function::Sparse(SparseDeterminant::new(system)?),
+            given_system: None,
+            companion: std::sync::OnceLock::new(),
+            known_zero_root: None,
+        })
+    }
+
+    /// The sparse determinant of a problem built by [`Problem::from_sparse_system`].
+    pub fn sparse_determinant(&self) -> Option<&SparseDeterminant> {
+        match &self.function {
+            Function::Sparse(d) => Some(d),
+            _ => None,
+        }
+    }
+
     /// The characteristic function, as the finders see it.
     pub fn characteristic(&self) -> &dyn Characteristic {
         match &self.function {
             Function::QuasiPolynomial(q) => q,
             Function::Determinant(d) => d,
+            Function::Sparse(d) => d,
         }
     }
 
@@ -124,7 +152,7 @@ impl Problem {
     pub fn quasi_polynomial(&self) -> Option<&QuasiPolynomial> {
         match &self.function {
             Function::QuasiPolynomial(q) => Some(q),
-            Function::Determinant(_) => None,
+            Function::Determinant(_) | Function::Sparse(_) => None,
         }
     }
 
@@ -151,7 +179,7 @@ impl Problem {
     /// True when the problem was given as a linear system (its quasi-polynomial, if any, is
     /// then an expansion computed in floating point, not the user's exact data).
     pub fn is_from_system(&self) -> bool {
-        self.given_system.is_some()
+        self.given_system.is_some() || matches!(self.function, Function::Sparse(_))
     }
 
     /// The same problem, with a model's proof that `s = 0` is an exact root (for instance a

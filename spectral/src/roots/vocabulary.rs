@@ -148,6 +148,9 @@ pub struct Stats {
     pub newton_iterations: u64,
     /// Grid points evaluated by QPmR (also included in `evaluations`).
     pub grid_points: u64,
+    /// Shift-and-invert Arnoldi runs on the collocation (the large sparse path of the
+    /// rightmost root; 0 on the dense path).
+    pub krylov_shifts: u64,
     /// Wall-clock time of the whole call, in seconds.
     pub wall_time_s: f64,
 }
@@ -159,6 +162,7 @@ impl Stats {
         self.eigenproblem_size = self.eigenproblem_size.max(other.eigenproblem_size);
         self.newton_iterations += other.newton_iterations;
         self.grid_points += other.grid_points;
+        self.krylov_shifts += other.krylov_shifts;
     }
 }
 

@@ -16,8 +16,17 @@
 //! scaled log-determinant ([`lu`]), the shift-and-invert Arnoldi method on the collocation
 //! ([`krylov`]) and the bound on the roots' moduli ([`perron`]) are in the submodules.
 
+mod determinant;
+pub mod krylov;
+pub mod lu;
 mod matrix;
+pub mod perron;
 mod system;
+
+pub use determinant::SparseDeterminant;
 
 pub use matrix::SparseMatrix;
 pub use system::{SparseDelaySystem, SparseDelayedTerm};
+
+#[cfg(test)]
+mod tests;

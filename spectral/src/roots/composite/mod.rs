@@ -7,3 +7,4 @@
 pub mod auto;
 pub mod refine;
 pub mod rightmost;
+pub mod sparse_candidates;

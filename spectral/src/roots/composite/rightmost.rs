@@ -53,6 +53,7 @@ use crate::roots::finder::RootFinder;
 use crate::roots::finders::qpmr::Qpmr;
 use crate::roots::kernels::argument::{count_roots_symmetric, ArgumentOptions};
 use crate::roots::kernels::certify::dedup_roots;
+use crate::roots::composite::sparse_candidates::{polish_and_verify, sweep_shifts};
 use crate::roots::kernels::newton::{polish_all, NewtonOptions};
 use crate::roots::problem::Problem;
 use crate::roots::vocabulary::{Region, Root, Stats};
@@ -291,9 +292,17 @@ pub fn rightmost_with_guesses(
         candidates.extend(p.into_iter().map(|(_, r)| fold(r)));
     }
     if !guesses.is_empty() {
-        let (p, s) = polish_all(q, guesses, &options.newton);
-        stats.absorb(&s);
-        candidates.extend(p.into_iter().map(|(_, r)| fold(r)));
+        if let Some(det) = problem.sparse_determinant() {
+            for &g in guesses {
+                if let Some(r) = polish_and_verify(det, g, &[], &mut stats) {
+                    candidates.push(fold(r));
+                }
+            }
+        } else {
+            let (p, s) = polish_all(q, guesses, &options.newton);
+            stats.absorb(&s);
+            candidates.extend(p.into_iter().map(|(_, r)| fold(r)));
+        }
     }
     candidates = dedup_roots(candidates);
     let collocation = options.source == CandidateSource::Collocation
@@ -308,6 +317,7 @@ pub fn rightmost_with_guesses(
         used_qpmr: false,
         probe: c_floor.unwrap_or(0.0),
         probes: 0,
+        sparse_rounds: 0,
     };
     let mut last_rect: Option<Region> = None;
     loop {
@@ -557,12 +567,17 @@ fn counting_line(candidates: &[Root], floor: Option<f64>) -> f64 {
     }
 }
 
+/// Rounds of shifts for a sparse problem before giving up on certifying.
+const SPARSE_ROUNDS: usize = 3;
+
 struct MoreCandidates {
     next_nodes: usize,
     used_qpmr: bool,
     /// For the QPmR source: the left end of the next probe rectangle.
     probe: f64,
     probes: usize,
+    /// For a sparse problem: rounds of shifts done ([`sweep_shifts`]).
+    sparse_rounds: usize,
 }
 
 impl MoreCandidates {
@@ -577,6 +592,20 @@ impl MoreCandidates {
         notes: &mut Vec<String>,
     ) -> Result<bool, SpectralError> {
         let q = problem.characteristic();
+        if let Some(det) = problem.sparse_determinant() {
+            // Large sparse systems: shift-and-invert Arnoldi, never a dense eigenproblem nor
+            // QPmR's grid.
+            if self.sparse_rounds >= SPARSE_ROUNDS {
+                return Ok(false);
+            }
+            let line = rect.map(|r| r.re_min);
+            let round = sweep_shifts(det, self.sparse_rounds, line, stats);
+            self.sparse_rounds += 1;
+            notes.push(round.note);
+            candidates.extend(round.roots);
+            *candidates = dedup_roots(std::mem::take(candidates));
+            return Ok(round.shifts > 0);
+        }
         if let Some(sys) = problem.system() {
             if self.next_nodes <= options.max_nodes {
                 let nodes = self.next_nodes;

@@ -1,0 +1,224 @@
+//! Candidates for the rightmost roots of a large sparse system, without a dense eigenproblem.
+//!
+//! 1. *Shifts along the imaginary axis.* At `sigma = i y`, the shift-and-invert Arnoldi method
+//!    on the collocation ([`crate::sparse::krylov`]) gives the eigenvalues nearest `sigma`;
+//!    the distance `rho` of the farthest one accepted is the radius it covers, and the next
+//!    shift is `i (y + rho)`, until `y` passes the bound on the moduli of the roots right of
+//!    the search line ([`crate::sparse::perron`]). Each round (a call of [`sweep_shifts`])
+//!    doubles the collocation's nodes and the Krylov dimension.
+//! 2. *Newton's method on `M(s) v = 0`* from each eigenvalue right of the search line, with
+//!    its eigenvector (nonlinear inverse iteration, Ruhe, *Algorithms for the nonlinear
+//!    eigenvalue problem*, SIAM J. Numer. Anal. 10 (1973) 674-689): with `u` fixed,
+//!    `x = M(s)^{-1} M'(s) v`, `s <- s - (u^H v) / (u^H x)`, `v <- x / (u^H x)`; quadratic
+//!    for a simple root, one sparse LU per step.
+//! 3. *Verification* by the argument principle on a small disc around the converged value
+//!    ([`crate::roots::kernels::argument`]): a count of 1 puts exactly one root within the
+//!    radius, which is the reported error bound. No derivatives of `det M` are needed.
+//!
+//! Whether these candidates are all the roots right of the counted line is decided by the
+//! caller's count on the bounding rectangle ([`crate::roots::rightmost`]), not here.
+
+use num_complex::Complex64;
+
+use crate::characteristic::Characteristic;
+use crate::roots::kernels::argument::count_in_disc;
+use crate::roots::vocabulary::{Root, Stats};
+use crate::sparse::krylov::{eigenvalues_near, ShiftInvertOptions};
+use crate::sparse::perron::modulus_bound;
+use crate::sparse::SparseDeterminant;
+
+/// Most shifts in one round (a bound on the work of a round).
+pub const MAX_SHIFTS_PER_ROUND: usize = 2000;
+
+/// What one round found.
+pub(crate) struct Round {
+    pub roots: Vec<Root>,
+    pub shifts: usize,
+    pub note: String,
+}
+
+/// One round of shifts (module docs, step 1), then Newton and verification (steps 2-3) of the
+/// eigenvalues right of `line` (every eigenvalue when `line` is `None`, the first round).
+pub(crate) fn sweep_shifts(
+    det: &SparseDeterminant,
+    round: usize,
+    line: Option<f64>,
+    stats: &mut Stats,
+) -> Round {
+    let options = ShiftInvertOptions {
+        nodes: 16 << round.min(3),
+        steps: 40 << round.min(2),
+        ..ShiftInvertOptions::default()
+    };
+    let mut eigen: Vec<(Complex64, Vec<Complex64>)> = Vec::new();
+    let mut y = 0.0;
+    let mut shifts = 0;
+    let mut failures = 0;
+    // The roots that matter lie right of the line; left of 0 by at most the line's distance
+    // (or 1 on the first round), within the modulus bound there.
+    let search = line.unwrap_or(-1.0).min(0.0);
+    let top = modulus_bound(det.system(), search);
+    let mut top = if top.is_finite() { top } else { f64::MAX };
+    let mut min_step = 1e-3 * (1.0 + top.min(1e6));
+    while y <= top && shifts < MAX_SHIFTS_PER_ROUND {
+        shifts += 1;
+        let sigma = Complex64::new(0.0, y);
+        match eigenvalues_near(det, sigma, &options) {
+            Ok(pairs) => {
+                let reach = pairs.iter().map(|p| p.distance).fold(0.0, f64::max);
+                for p in pairs {
+                    if line.is_none_or(|c| p.value.re >= c - 0.1 * (1.0 + c.abs())) {
+                        eigen.push((p.value, p.vector));
+                    }
+                }
+                y += reach.max(min_step);
+            }
+            Err(_) => {
+                // The shift is a root to working precision: step past it.
+                failures += 1;
+                y += min_step;
+            }
+        }
+        if shifts == 1 && line.is_none() {
+            // Tighten the bound once a first eigenvalue is known.
+            if let Some(a) = eigen.iter().map(|(s, _)| s.re).reduce(f64::max) {
+                let b = modulus_bound(det.system(), a.min(0.0) - 1.0);
+                if b.is_finite() {
+                    top = top.min(b);
+                    min_step = 1e-3 * (1.0 + top.min(1e6));
+                }
+            }
+        }
+    }
+    stats.krylov_shifts += shifts as u64;
+    // Only the eigenvalues near the top matter for the rightmost root.
+    let a_max = eigen
+        .iter()
+        .map(|(s, _)| s.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let keep = line.map_or(a_max - 0.5 * (1.0 + a_max.abs()), |c| {
+        c - 0.1 * (1.0 + c.abs())
+    });
+    let mut roots: Vec<Root> = Vec::new();
+    for (s0, v0) in eigen.into_iter().filter(|(s, _)| s.re >= keep) {
+        if let Some(r) = polish_and_verify(det, s0, &v0, stats) {
+            if !roots
+                .iter()
+                .any(|q| (q.value - r.value).norm() <= q.error + r.error)
+            {
+                roots.push(r);
+            }
+        }
+    }
+    roots.sort_by(|a, b| b.value.re.total_cmp(&a.value.re));
+    Round {
+        note: format!(
+            "shift-invert Arnoldi on the collocation (N = {}, {} steps): {shifts} shifts up to \
+             Im s = {top:.4e}{}, {} roots verified right of {keep:.4e}",
+            options.nodes,
+            options.steps,
+            if failures > 0 {
+                format!(" ({failures} on roots)")
+            } else {
+                String::new()
+            },
+            roots.len()
+        ),
+        roots,
+        shifts,
+    }
+}
+
+fn fold(s: Complex64) -> Complex64 {
+    if s.im < 0.0 {
+        s.conj()
+    } else {
+        s
+    }
+}
+
+/// Newton's method on `M(s) v = 0` from `(s, v)` and the disc count (module docs).
+pub(crate) fn polish_and_verify(
+    det: &SparseDeterminant,
+    s0: Complex64,
+    v0: &[Complex64],
+    stats: &mut Stats,
+) -> Option<Root> {
+    let system = det.system();
+    let n = system.dim();
+    let mut v: Vec<Complex64> = if v0.len() == n && v0.iter().any(|z| z.norm() > 0.0) {
+        v0.to_vec()
+    } else {
+        (0..n).map(|i| Complex64::new(1.0, 0.1 * i as f64)).collect()
+    };
+    let u_norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    let u: Vec<Complex64> = v.iter().map(|z| z / u_norm).collect();
+    let dot = |a: &[Complex64], b: &[Complex64]| -> Complex64 {
+        a.iter().zip(b).map(|(x, y)| x.conj() * y).sum()
+    };
+    let mut s = s0;
+    let mut values = vec![Complex64::new(0.0, 0.0); system.pattern().nnz()];
+    let mut derivative = vec![Complex64::new(0.0, 0.0); system.pattern().nnz()];
+    let mut last_step = f64::INFINITY;
+    for _ in 0..40 {
+        stats.newton_iterations += 1;
+        stats.evaluations += 1;
+        system.characteristic_values(s, &mut values);
+        let f = det.factor_values(&values)?;
+        if f.factor.is_singular() {
+            last_step = 0.0;
+            break;
+        }
+        system.characteristic_derivative_values(s, &mut derivative);
+        let mut x = vec![Complex64::new(0.0, 0.0); n];
+        for ((i, j, _), d) in system.pattern().triplets().zip(&derivative) {
+            x[i] += d * v[j];
+        }
+        if !f.factor.solve_in_place(&mut x) {
+            return None;
+        }
+        let denom = dot(&u, &x);
+        if denom.norm() == 0.0 || !denom.is_finite() {
+            return None;
+        }
+        let step = dot(&u, &v) / denom;
+        s -= step;
+        v = x.iter().map(|z| z / denom).collect();
+        last_step = step.norm();
+        if !s.is_finite() {
+            return None;
+        }
+        if last_step <= 1e-14 * (1.0 + s.norm()) {
+            break;
+        }
+    }
+    if last_step > 1e-8 * (1.0 + s.norm()) {
+        return None;
+    }
+    let s = fold(s);
+    // The disc: from ten times the last step up, until the count is robust and equals 1.
+    let mut radius = (10.0 * last_step).max(1e-10 * (1.0 + s.norm()));
+    let mut evaluations = 0u64;
+    let mut verified = None;
+    for _ in 0..8 {
+        if let Some(count) = count_in_disc(det, s, radius, 32, 10.0, &mut evaluations) {
+            if count == 1 {
+                verified = Some(radius);
+            }
+            break;
+        }
+        radius *= 10.0;
+        if radius > 1e-3 * (1.0 + s.norm()) {
+            break;
+        }
+    }
+    stats.evaluations += evaluations;
+    let error = verified?;
+    let residual = det.eval(s).norm();
+    Some(Root {
+        value: s,
+        residual,
+        multiplicity: 1,
+        error,
+    })
+}
