@@ -128,6 +128,19 @@ pub enum ProblemError {
         /// The names the file has.
         known: String,
     },
+    /// A sparse `[linear_system]` too large for a computation that needs its dense matrices
+    /// (`dde show`, `roots`, `sweep`, `chart`): bad input, exit status 2.
+    #[error("{file}: field `linear_system`: a sparse system of {dim} states is too large for {what}, which converts it to dense matrices (at most {limit} states); `dde simulate` takes it as it is")]
+    TooLargeForDense {
+        /// The file.
+        file: PathBuf,
+        /// The subcommand or computation that needs dense matrices.
+        what: String,
+        /// The system's dimension.
+        dim: usize,
+        /// The largest dimension converted ([`crate::problem::MAX_DENSE_FROM_SPARSE`]).
+        limit: usize,
+    },
     /// The file holds no problem section, or more than one.
     #[error("{file}: expected exactly one of [quasi_polynomial], [linear_system], [resonator], [nonlinear_system]; found {found}")]
     Sections {

@@ -12,7 +12,8 @@
 //!   derivatives, `[parameters]`.
 //! - [`nonlinear`]: nonlinear delay systems from their equations: simulation, equilibria by
 //!   Newton, exact linearisation.
-//! - [`problem`]: TOML problem files (format: `docs/cli.md`).
+//! - [`problem`]: TOML problem files (format: `docs/cli.md`); [`matrix_market`]: the `.mtx`
+//!   files their sparse matrices may be read from.
 //! - [`reference`](mod@reference): reference data of `docs/data/` (the JiTCDDE problem's final state).
 //! - [`stability`]: certified spectral abscissa by two independent methods.
 //! - [`study`]: parameter studies of any problem: sweeps, stable intervals, crossings.
@@ -28,6 +29,7 @@ pub mod driveline;
 pub mod error;
 pub mod expr;
 pub mod harmonic;
+pub mod matrix_market;
 pub mod nonlinear;
 pub mod params;
 pub mod problem;

@@ -52,6 +52,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::DMatrix;
 use serde::Deserialize;
 use spectral::roots::Problem as RootProblem;
+use spectral::sparse::{SparseDelaySystem, SparseDelayedTerm, SparseMatrix};
 use spectral::{DelayedTerm, LinearDelaySystem, QuasiPolynomial};
 
 use crate::coupled::CoupledSystem;
@@ -69,6 +70,10 @@ struct RawFile {
     linear_system: Option<RawLinearSystem>,
     resonator: Option<RawResonator>,
     simulation: Option<RawSimulation>,
+    /// The matrices of `[linear_system]`, resolved from their TOML values (dense rows, triplets
+    /// or a Matrix Market file, read once) by [`resolve_linear_system`].
+    #[serde(skip)]
+    linear: Option<LinearSource>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -81,7 +86,8 @@ struct RawQuasiPolynomial {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawLinearSystem {
-    a0: Vec<Vec<NumberOrExpr>>,
+    /// Dense rows, `{ rows, cols, entries }` or `{ file }`: see [`MatrixSource`].
+    a0: toml::Value,
     #[serde(default)]
     delayed: Vec<RawDelayed>,
 }
@@ -90,7 +96,40 @@ struct RawLinearSystem {
 #[serde(deny_unknown_fields)]
 struct RawDelayed {
     tau: NumberOrExpr,
-    a: Vec<Vec<NumberOrExpr>>,
+    a: toml::Value,
+}
+
+/// How a matrix of a `[linear_system]` is given.
+#[derive(Debug, Clone)]
+enum MatrixSource {
+    /// `a0 = [[...], ...]`: dense rows, each entry a number or an expression.
+    Dense(Vec<Vec<NumberOrExpr>>),
+    /// `a0 = { rows = R, cols = C, entries = [[i, j, value], ...] }`: 0-based triplets
+    /// (indices checked against the size), duplicates summed; a value may be an expression.
+    Triplets {
+        rows: usize,
+        cols: usize,
+        entries: Vec<(usize, usize, NumberOrExpr)>,
+    },
+    /// `a0 = { file = "a0.mtx" }`: a Matrix Market file beside the problem file, read once.
+    File {
+        rows: usize,
+        cols: usize,
+        entries: std::sync::Arc<Vec<(usize, usize, f64)>>,
+    },
+}
+
+impl MatrixSource {
+    fn is_dense(&self) -> bool {
+        matches!(self, MatrixSource::Dense(_))
+    }
+}
+
+/// The resolved matrices of a `[linear_system]`: `A0` and each `(tau_k, A_k)`.
+#[derive(Debug, Clone)]
+struct LinearSource {
+    a0: MatrixSource,
+    delayed: Vec<(NumberOrExpr, MatrixSource)>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -153,8 +192,13 @@ struct RawSimulation {
 pub enum ProblemKind {
     /// A characteristic quasi-polynomial given directly.
     QuasiPolynomial(QuasiPolynomial),
-    /// A linear delay system.
+    /// A linear delay system with dense matrices (every matrix given as dense rows).
     LinearSystem(LinearDelaySystem),
+    /// A linear delay system with sparse matrices (at least one matrix given as triplets or a
+    /// Matrix Market file), kept sparse: `dde simulate` integrates it at `O(nnz)` per
+    /// evaluation and `dde abscissa` routes it through [`spectral_problem_of`]; the other
+    /// subcommands convert it to dense matrices up to [`MAX_DENSE_FROM_SPARSE`] states.
+    SparseSystem(SparseDelaySystem),
     /// The paper's coupled absorber + primary system.
     Resonator(CoupledSystem),
     /// A nonlinear system; its linear system is the linearisation at its equilibrium.
@@ -208,10 +252,14 @@ impl Problem {
         if let Some(problem) = nonlinear_problem(text, &file)? {
             return Ok(problem);
         }
-        let raw: RawFile = toml::from_str(text).map_err(|e| ProblemError::Syntax {
+        let mut raw: RawFile = toml::from_str(text).map_err(|e| ProblemError::Syntax {
             file: file.clone(),
             message: e.to_string().trim_end().to_string(),
         })?;
+        if let Some(ls) = &raw.linear_system {
+            let dir = file.parent().unwrap_or_else(|| Path::new(""));
+            raw.linear = Some(resolve_linear_system(ls, dir, &file)?);
+        }
         let parameters = match &raw.parameters {
             None => ExprParameters::new(),
             Some(table) => {
@@ -256,8 +304,8 @@ impl Problem {
         }
         let kind = if let Some(qp) = &raw.quasi_polynomial {
             ProblemKind::QuasiPolynomial(parse_quasi_polynomial(qp, &ev, &invalid)?)
-        } else if let Some(ls) = &raw.linear_system {
-            ProblemKind::LinearSystem(parse_linear_system(ls, &ev, &invalid)?)
+        } else if let Some(ls) = &raw.linear {
+            parse_linear_system(ls, &ev, &invalid)?
         } else if let Some(r) = &raw.resonator {
             ProblemKind::Resonator(parse_resonator(r, &ev, &invalid)?)
         } else {
@@ -374,6 +422,7 @@ impl Problem {
     /// # Errors
     /// As [`Problem::quasi_polynomial`].
     pub fn root_problem(&self) -> Result<RootProblem, ProblemError> {
+        self.check_dense_conversion("the root finders")?;
         let qp = self.quasi_polynomial()?;
         Ok(match (&self.kind, self.linear_system()) {
             (_, None) => RootProblem::from_quasi_polynomial(qp),
@@ -392,17 +441,42 @@ impl Problem {
     pub fn kind_name(&self) -> &'static str {
         match self.kind {
             ProblemKind::QuasiPolynomial(_) => "quasi_polynomial",
-            ProblemKind::LinearSystem(_) => "linear_system",
+            ProblemKind::LinearSystem(_) | ProblemKind::SparseSystem(_) => "linear_system",
             ProblemKind::Resonator(_) => "resonator",
             ProblemKind::Nonlinear(_) => "nonlinear_system",
         }
     }
 
+    /// For a sparse system over [`MAX_DENSE_FROM_SPARSE`] states, the error saying that `what`
+    /// (the subcommand or the computation) needs dense matrices; `Ok` for everything else.
+    ///
+    /// # Errors
+    /// [`ProblemError::TooLargeForDense`] naming the file, the field `linear_system`, the
+    /// dimension and the limit.
+    pub fn check_dense_conversion(&self, what: &str) -> Result<(), ProblemError> {
+        match &self.kind {
+            ProblemKind::SparseSystem(sys) if sys.dim() > MAX_DENSE_FROM_SPARSE => {
+                Err(ProblemError::TooLargeForDense {
+                    file: self.path.clone(),
+                    what: what.to_string(),
+                    dim: sys.dim(),
+                    limit: MAX_DENSE_FROM_SPARSE,
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// The linear delay system, for the kinds that have one (for a nonlinear system, its
-    /// linearisation at the equilibrium; `None` if Newton's method fails).
+    /// linearisation at the equilibrium; `None` if Newton's method fails). A sparse system is
+    /// converted to dense matrices up to [`MAX_DENSE_FROM_SPARSE`] states, `None` above (see
+    /// [`Problem::check_dense_conversion`] for the error to report).
     pub fn linear_system(&self) -> Option<LinearDelaySystem> {
         match &self.kind {
             ProblemKind::QuasiPolynomial(_) => None,
+            ProblemKind::SparseSystem(sys) => {
+                (sys.dim() <= MAX_DENSE_FROM_SPARSE).then(|| sys.to_dense())
+            }
             ProblemKind::Nonlinear(nl) => nl.linearise().ok().map(|l| l.system),
             ProblemKind::LinearSystem(sys) => Some(sys.clone()),
             ProblemKind::Resonator(cs) => Some(cs.linear_system()),
@@ -419,6 +493,10 @@ impl Problem {
         let (system, field) = match &self.kind {
             ProblemKind::QuasiPolynomial(q) => return Ok(q.clone()),
             ProblemKind::LinearSystem(sys) => (sys.clone(), "linear_system"),
+            ProblemKind::SparseSystem(sys) => {
+                self.check_dense_conversion("the characteristic quasi-polynomial")?;
+                (sys.to_dense(), "linear_system")
+            }
             ProblemKind::Resonator(cs) => (cs.linear_system(), "resonator.params"),
             ProblemKind::Nonlinear(nl) => (
                 nl.linearise()
@@ -441,9 +519,58 @@ impl Problem {
         match &self.kind {
             ProblemKind::QuasiPolynomial(q) => q.degree(),
             ProblemKind::LinearSystem(sys) => sys.dim(),
+            ProblemKind::SparseSystem(sys) => sys.dim(),
             ProblemKind::Resonator(_) => 4,
             ProblemKind::Nonlinear(nl) => nl.system.dim(),
         }
+    }
+}
+
+/// Largest sparse system (states) that the subcommands needing dense matrices (`show`,
+/// `roots`, `sweep`, `chart`, and `abscissa` until [`spectral_problem_of`] routes large ones
+/// to the sparse characteristic function) convert to dense: `200^2` entries per matrix.
+pub const MAX_DENSE_FROM_SPARSE: usize = 200;
+
+/// Largest number of rows or columns of a sparse matrix read from a problem file (its column
+/// pointers alone take 8 bytes per column).
+pub const MAX_SPARSE_DIM: usize = crate::matrix_market::MAX_DIM;
+
+/// The root finders' problem of a sparse system, for `dde abscissa`.
+///
+/// Up to [`MAX_DENSE_FROM_SPARSE`] states the system is converted to dense matrices and
+/// treated as a dense file is (the exact expansion of `det M(s)` within its budget, else
+/// `det M(s)` by LU). **Above, this is where the sparse characteristic function plugs in**:
+/// `spectral::roots::Problem::from_sparse_system(system.clone())` (being written in the
+/// `spectral` crate); until then a typed error, exit status 2.
+///
+/// # Errors
+/// [`ProblemError::Invalid`] for an overflowing coefficient of the expansion (naming
+/// `linear_system`); [`ProblemError::TooLargeForDense`] above the limit (for now).
+pub fn spectral_problem_of(
+    system: &SparseDelaySystem,
+    file: &Path,
+) -> Result<RootProblem, ProblemError> {
+    if system.dim() > MAX_DENSE_FROM_SPARSE {
+        // MERGE: return Ok(RootProblem::from_sparse_system(system.clone()));
+        return Err(ProblemError::TooLargeForDense {
+            file: file.to_path_buf(),
+            what: "`dde abscissa` (the sparse characteristic function is not wired in yet)"
+                .into(),
+            dim: system.dim(),
+            limit: MAX_DENSE_FROM_SPARSE,
+        });
+    }
+    let dense = system.to_dense();
+    match dense.try_characteristic_quasi_polynomial() {
+        Ok(qp) => Ok(RootProblem::from_system_with_expansion(dense, qp)),
+        Err(spectral::SpectralError::ExpansionTooLarge { .. }) => {
+            Ok(RootProblem::from_system_determinant(dense))
+        }
+        Err(e) => Err(ProblemError::Invalid {
+            file: file.to_path_buf(),
+            field: "linear_system".into(),
+            message: e.to_string(),
+        }),
     }
 }
 
@@ -622,12 +749,35 @@ fn parse_matrix(
 pub const MAX_SYSTEM_ENTRIES: usize = 16_000_000;
 
 fn parse_linear_system(
-    raw: &RawLinearSystem,
+    raw: &LinearSource,
     ev: &Eval<'_>,
     invalid: &Invalid<'_>,
-) -> Result<LinearDelaySystem, ProblemError> {
+) -> Result<ProblemKind, ProblemError> {
+    let sparse = !raw.a0.is_dense() || raw.delayed.iter().any(|(_, a)| !a.is_dense());
+    let mut taus = Vec::with_capacity(raw.delayed.len());
+    for (k, (tau, _)) in raw.delayed.iter().enumerate() {
+        let field = format!("linear_system.delayed[{k}].tau");
+        let tau = ev.num(&field, tau)?;
+        finite(&field, tau, invalid)?;
+        if tau <= 0.0 {
+            return Err(invalid(
+                field,
+                format!("delay {tau} must be positive (a term without delay belongs in a0)"),
+            ));
+        }
+        taus.push(tau);
+    }
+    if sparse {
+        return parse_sparse_system(raw, &taus, ev, invalid).map(ProblemKind::SparseSystem);
+    }
+    fn dense_rows(m: &MatrixSource) -> &[Vec<NumberOrExpr>] {
+        match m {
+            MatrixSource::Dense(rows) => rows,
+            _ => unreachable!("every matrix is dense here"),
+        }
+    }
     let a0 = parse_matrix(
-        &ev.rows("linear_system.a0", &raw.a0)?,
+        &ev.rows("linear_system.a0", &dense_rows(&raw.a0))?,
         "linear_system.a0",
         None,
         invalid,
@@ -642,26 +792,299 @@ fn parse_linear_system(
         ));
     }
     let mut delayed = Vec::with_capacity(raw.delayed.len());
-    for (k, d) in raw.delayed.iter().enumerate() {
-        let field = format!("linear_system.delayed[{k}].tau");
-        let tau = ev.num(&field, &d.tau)?;
-        finite(&field, tau, invalid)?;
-        if tau <= 0.0 {
-            return Err(invalid(
-                field,
-                format!("delay {tau} must be positive (a term without delay belongs in a0)"),
-            ));
-        }
+    for (k, ((_, a), &tau)) in raw.delayed.iter().zip(&taus).enumerate() {
         let a_field = format!("linear_system.delayed[{k}].a");
-        let matrix = parse_matrix(
-            &ev.rows(&a_field, &d.a)?,
-            &format!("linear_system.delayed[{k}].a"),
-            Some(n),
-            invalid,
-        )?;
+        let matrix = parse_matrix(&ev.rows(&a_field, &dense_rows(a))?, &a_field, Some(n), invalid)?;
         delayed.push(DelayedTerm { tau, matrix });
     }
-    LinearDelaySystem::new(a0, delayed).map_err(|e| invalid("linear_system".into(), e.to_string()))
+    LinearDelaySystem::new(a0, delayed)
+        .map(ProblemKind::LinearSystem)
+        .map_err(|e| invalid("linear_system".into(), e.to_string()))
+}
+
+/// A `[linear_system]` with at least one sparse matrix: every matrix evaluated to triplets
+/// (dense rows keep their non-zeros), `A0` square, each `A_k` of its size.
+fn parse_sparse_system(
+    raw: &LinearSource,
+    taus: &[f64],
+    ev: &Eval<'_>,
+    invalid: &Invalid<'_>,
+) -> Result<SparseDelaySystem, ProblemError> {
+    let a0 = sparse_matrix(&raw.a0, "linear_system.a0", ev, invalid)?;
+    let n = a0.rows();
+    if a0.cols() != n {
+        return Err(invalid(
+            "linear_system.a0".into(),
+            format!(
+                "a {} x {} matrix: a0 must be square",
+                a0.rows(),
+                a0.cols()
+            ),
+        ));
+    }
+    let mut delayed = Vec::with_capacity(raw.delayed.len());
+    for (k, ((_, a), &tau)) in raw.delayed.iter().zip(taus).enumerate() {
+        let field = format!("linear_system.delayed[{k}].a");
+        let matrix = sparse_matrix(a, &field, ev, invalid)?;
+        if matrix.rows() != n || matrix.cols() != n {
+            return Err(invalid(
+                field,
+                format!(
+                    "a {} x {} matrix, but a0 is {n} x {n}",
+                    matrix.rows(),
+                    matrix.cols()
+                ),
+            ));
+        }
+        delayed.push(SparseDelayedTerm { tau, matrix });
+    }
+    SparseDelaySystem::new(a0, delayed).map_err(|e| invalid("linear_system".into(), e.to_string()))
+}
+
+/// One matrix as a [`SparseMatrix`]; the triplets' values evaluated (errors naming
+/// `FIELD.entries[k]`), dense rows checked as for a dense system.
+fn sparse_matrix(
+    source: &MatrixSource,
+    field: &str,
+    ev: &Eval<'_>,
+    invalid: &Invalid<'_>,
+) -> Result<SparseMatrix, ProblemError> {
+    let (rows, cols, triplets) = match source {
+        MatrixSource::Dense(rows) => {
+            let m = parse_matrix(&ev.rows(field, rows)?, field, None, invalid)?;
+            let n = m.nrows();
+            if n > MAX_SPARSE_DIM {
+                return Err(invalid(field.into(), format!("{n} rows: at most {MAX_SPARSE_DIM}")));
+            }
+            return Ok(SparseMatrix::from_dense_column_major(n, n, m.as_slice()));
+        }
+        MatrixSource::Triplets {
+            rows,
+            cols,
+            entries,
+        } => {
+            let mut t = Vec::with_capacity(entries.len());
+            for (k, (i, j, v)) in entries.iter().enumerate() {
+                let value = ev.num(&format!("{field}.entries[{k}][2]"), v)?;
+                finite(&format!("{field}.entries[{k}][2]"), value, invalid)?;
+                t.push((*i, *j, value));
+            }
+            (*rows, *cols, std::borrow::Cow::Owned(t))
+        }
+        MatrixSource::File {
+            rows,
+            cols,
+            entries,
+        } => (*rows, *cols, std::borrow::Cow::Borrowed(entries.as_slice())),
+    };
+    // Indices and values were checked when the source was resolved; this names the entry if
+    // anything slipped through.
+    SparseMatrix::from_triplets(field, rows, cols, &triplets)
+        .map_err(|e| invalid(field.into(), e.to_string()))
+}
+
+/// Resolves the matrices of a `[linear_system]` from their TOML values, reading Matrix Market
+/// files relative to `dir` (the problem file's directory). Structural errors (a wrong shape
+/// or type, an index out of range, a bad `.mtx` line) are reported here, naming the field,
+/// the entry and, for a `.mtx` file, its line; values are evaluated later (they may be
+/// expressions of the `[parameters]`).
+fn resolve_linear_system(
+    raw: &RawLinearSystem,
+    dir: &Path,
+    file: &Path,
+) -> Result<LinearSource, ProblemError> {
+    let a0 = resolve_matrix(&raw.a0, "linear_system.a0", dir, file)?;
+    let delayed = raw
+        .delayed
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let m = resolve_matrix(&d.a, &format!("linear_system.delayed[{k}].a"), dir, file)?;
+            Ok((d.tau.clone(), m))
+        })
+        .collect::<Result<Vec<_>, ProblemError>>()?;
+    Ok(LinearSource { a0, delayed })
+}
+
+fn number_or_expr(value: &toml::Value) -> Option<NumberOrExpr> {
+    match value {
+        toml::Value::Integer(i) => Some(NumberOrExpr::Number(*i as f64)),
+        toml::Value::Float(f) => Some(NumberOrExpr::Number(*f)),
+        toml::Value::String(s) => Some(NumberOrExpr::Expr(s.clone())),
+        _ => None,
+    }
+}
+
+fn resolve_matrix(
+    value: &toml::Value,
+    field: &str,
+    dir: &Path,
+    file: &Path,
+) -> Result<MatrixSource, ProblemError> {
+    let invalid = |field: String, message: String| ProblemError::Invalid {
+        file: file.to_path_buf(),
+        field,
+        message,
+    };
+    match value {
+        toml::Value::Array(rows) => {
+            let mut out = Vec::with_capacity(rows.len());
+            for (i, row) in rows.iter().enumerate() {
+                let toml::Value::Array(row) = row else {
+                    return Err(invalid(
+                        format!("{field}[{i}]"),
+                        format!("expected a row of numbers, found a {}", row.type_str()),
+                    ));
+                };
+                let mut r = Vec::with_capacity(row.len());
+                for (j, v) in row.iter().enumerate() {
+                    r.push(number_or_expr(v).ok_or_else(|| {
+                        invalid(
+                            format!("{field}[{i}][{j}]"),
+                            format!(
+                                "expected a number or an expression string, found a {}",
+                                v.type_str()
+                            ),
+                        )
+                    })?);
+                }
+                out.push(r);
+            }
+            Ok(MatrixSource::Dense(out))
+        }
+        toml::Value::Table(table) => {
+            if let Some(path) = table.get("file") {
+                if let Some(other) = table.keys().find(|k| *k != "file") {
+                    return Err(invalid(
+                        format!("{field}.{other}"),
+                        "a matrix read from a file takes no other key (its size and entries are in the file)".into(),
+                    ));
+                }
+                let toml::Value::String(name) = path else {
+                    return Err(invalid(
+                        format!("{field}.file"),
+                        format!("expected a path string, found a {}", path.type_str()),
+                    ));
+                };
+                let mtx = crate::matrix_market::read(&dir.join(name))
+                    .map_err(|e| invalid(format!("{field}.file"), e.to_string()))?;
+                return Ok(MatrixSource::File {
+                    rows: mtx.rows,
+                    cols: mtx.cols,
+                    entries: std::sync::Arc::new(mtx.entries),
+                });
+            }
+            if let Some(other) = table
+                .keys()
+                .find(|k| !matches!(k.as_str(), "rows" | "cols" | "entries"))
+            {
+                return Err(invalid(
+                    format!("{field}.{other}"),
+                    "unknown key: a sparse matrix is `{ rows, cols, entries }` or `{ file }`"
+                        .into(),
+                ));
+            }
+            let size = |key: &str| -> Result<usize, ProblemError> {
+                let f = format!("{field}.{key}");
+                match table.get(key) {
+                    None => Err(invalid(
+                        f,
+                        "missing: a sparse matrix `{ rows, cols, entries }` needs its size".into(),
+                    )),
+                    Some(toml::Value::Integer(v)) if *v >= 1 && (*v as u64) <= MAX_SPARSE_DIM as u64 => {
+                        Ok(*v as usize)
+                    }
+                    Some(toml::Value::Integer(v)) => Err(invalid(
+                        f,
+                        format!("{v}: a size must be between 1 and {MAX_SPARSE_DIM}"),
+                    )),
+                    Some(v) => Err(invalid(
+                        f,
+                        format!("expected an integer, found a {}", v.type_str()),
+                    )),
+                }
+            };
+            let rows = size("rows")?;
+            let cols = size("cols")?;
+            let none = Vec::new();
+            let entries = match table.get("entries") {
+                None => &none,
+                Some(toml::Value::Array(a)) => a,
+                Some(v) => {
+                    return Err(invalid(
+                        format!("{field}.entries"),
+                        format!("expected an array of [i, j, value], found a {}", v.type_str()),
+                    ))
+                }
+            };
+            let mut triplets = Vec::with_capacity(entries.len());
+            for (k, e) in entries.iter().enumerate() {
+                let ef = format!("{field}.entries[{k}]");
+                let parts = match e {
+                    toml::Value::Array(p) if p.len() == 3 => p,
+                    _ => {
+                        return Err(invalid(
+                            ef,
+                            format!(
+                                "expected [i, j, value] (0-based indices), found {}",
+                                toml_short(e)
+                            ),
+                        ))
+                    }
+                };
+                let index = |v: &toml::Value, what: &str, size: usize| match v {
+                    toml::Value::Integer(i) if *i >= 0 && (*i as u64) < size as u64 => {
+                        Ok(*i as usize)
+                    }
+                    toml::Value::Integer(i) => Err(invalid(
+                        ef.clone(),
+                        format!(
+                            "{what} index {i} is out of range for a {rows} x {cols} matrix (indices are 0-based: 0..={})",
+                            size - 1
+                        ),
+                    )),
+                    other => Err(invalid(
+                        ef.clone(),
+                        format!("{what} index must be an integer, found {}", toml_short(other)),
+                    )),
+                };
+                let i = index(&parts[0], "row", rows)?;
+                let j = index(&parts[1], "column", cols)?;
+                let v = number_or_expr(&parts[2]).ok_or_else(|| {
+                    invalid(
+                        format!("{ef}[2]"),
+                        format!(
+                            "expected a number or an expression string, found a {}",
+                            parts[2].type_str()
+                        ),
+                    )
+                })?;
+                triplets.push((i, j, v));
+            }
+            Ok(MatrixSource::Triplets {
+                rows,
+                cols,
+                entries: triplets,
+            })
+        }
+        other => Err(invalid(
+            field.into(),
+            format!(
+                "expected dense rows [[...], ...], a sparse matrix {{ rows, cols, entries }} or {{ file = \"NAME.mtx\" }}, found a {}",
+                other.type_str()
+            ),
+        )),
+    }
+}
+
+/// A TOML value for a message, cut to 40 characters.
+fn toml_short(v: &toml::Value) -> String {
+    let s = v.to_string();
+    if s.chars().count() > 40 {
+        format!("{}...", s.chars().take(40).collect::<String>())
+    } else {
+        s
+    }
 }
 
 fn model_error(field_prefix: &str, e: ModelError, invalid: &Invalid<'_>) -> ProblemError {
@@ -788,6 +1211,7 @@ fn parse_simulation(
                 ))
             }
             ProblemKind::LinearSystem(sys) => sys.dim(),
+            ProblemKind::SparseSystem(sys) => sys.dim(),
             ProblemKind::Resonator(_) => 4,
             ProblemKind::Nonlinear(nl) => nl.system.dim(),
         };

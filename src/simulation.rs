@@ -7,6 +7,10 @@
 //! row-major arrays; the right-hand side allocates nothing and costs `n^2 (K + 1)` multiply-adds
 //! and one `sin`.
 //!
+//! A sparse system ([`spectral::sparse::SparseDelaySystem`]) becomes an
+//! [`integrators::SparseLinearDde`] ([`sparse_linear_dde`]): compressed rows, `O(nnz)` per
+//! evaluation, no `n x n` array.
+//!
 //! [`simulate`] runs any integrator of [`integrators::registry()`] from `t0 = 0`. A zero
 //! delay (allowed in a `LinearDelaySystem`, where it is part of `A0`'s role) is rejected by the
 //! integrators with [`integrators::IntegratorError::InvalidDelay`]: fold it into `A0` instead.
@@ -15,6 +19,7 @@ use integrators::{
     integrator_by_name, Counts, DdeSystem, History, IntegratorError, IntegratorOptions, SampleSink,
     Trajectory,
 };
+use spectral::sparse::SparseDelaySystem;
 use spectral::LinearDelaySystem;
 
 /// A harmonic forcing `B F sin(omega t)`.
@@ -182,16 +187,64 @@ pub fn default_step(system: &spectral::LinearDelaySystem) -> f64 {
         .iter()
         .map(|l| l.norm())
         .fold(0.0, f64::max);
+    step_for(rho, &system.delays())
+}
+
+/// [`default_step`] of a sparse system. Up to
+/// [`crate::problem::MAX_DENSE_FROM_SPARSE`] states `rho(A0)` is computed from the dense
+/// eigenvalues, so a system gets the same step whether its file gives it dense or sparse;
+/// above, it is replaced by the upper bound `min_k ||(|A0|^k) 1||_inf^(1/k)`, `k <= 32`
+/// ([`integrators::CsrMatrix::spectral_radius_bound`], `O(nnz)` each), which for a mechanical
+/// chain `[0 I; -K -C]` is within a few per cent of the fastest frequency (the step is a little
+/// smaller, never larger, than the eigenvalues would give).
+pub fn default_step_sparse(system: &SparseDelaySystem, dde: &integrators::SparseLinearDde) -> f64 {
+    let n = system.dim();
+    let rho = if n <= crate::problem::MAX_DENSE_FROM_SPARSE {
+        nalgebra::DMatrix::from_column_slice(n, n, &system.a0().to_dense_column_major())
+            .complex_eigenvalues()
+            .iter()
+            .map(|l| l.norm())
+            .fold(0.0, f64::max)
+    } else {
+        dde.a0().spectral_radius_bound(32)
+    };
+    step_for(rho, &system.delays())
+}
+
+fn step_for(rho: f64, delays: &[f64]) -> f64 {
     let mut h = 1e-3f64;
     if rho > 0.0 && rho.is_finite() {
         h = h.min(0.05 / rho);
     }
-    let tau_min = system.delays().into_iter().fold(f64::INFINITY, f64::min);
+    let tau_min = delays.iter().copied().fold(f64::INFINITY, f64::min);
     if tau_min.is_finite() && tau_min > 0.0 {
         h = h.min(tau_min / 20.0);
         h = tau_min / (tau_min / h).ceil();
     }
     h
+}
+
+/// The [`integrators::SparseLinearDde`] of a sparse system (compressed rows, `O(nnz)` per
+/// evaluation; no dense matrix is formed).
+///
+/// # Errors
+/// Those of [`integrators::SparseLinearDde::new`] (none for a validated system).
+pub fn sparse_linear_dde(
+    system: &SparseDelaySystem,
+) -> Result<integrators::SparseLinearDde, SimulationError> {
+    let n = system.dim();
+    let csr = |what: &str, m: &spectral::sparse::SparseMatrix| {
+        let t: Vec<(usize, usize, f64)> = m.triplets().collect();
+        integrators::CsrMatrix::from_triplets(what, n, n, &t)
+    };
+    let a0 = csr("A0", system.a0())?;
+    let delayed = system
+        .delayed()
+        .iter()
+        .enumerate()
+        .map(|(k, t)| Ok((t.tau, csr(&format!("A_{}", k + 1), &t.matrix)?)))
+        .collect::<Result<Vec<_>, IntegratorError>>()?;
+    Ok(integrators::SparseLinearDde::new(n, a0, delayed)?)
 }
 
 /// The coupled system of [`crate::coupled`] forced by `f = F sin(w t)` on the primary, `w` the

@@ -3,7 +3,8 @@
 //! `x'(t) = f(t, x(t), x(t - tau_1), ..., x(t - tau_K))`, `t >= t0`, `x(t) = phi(t)` for `t <= t0`.
 //!
 //! - [`DdeSystem`]: the right-hand side and its delays ([`FnSystem`] from a closure,
-//!   [`LinearDde`] for `x' = A0 x + sum_k A_k x(t - tau_k)`); [`History`]: the initial function
+//!   [`LinearDde`] for `x' = A0 x + sum_k A_k x(t - tau_k)` with dense matrices,
+//!   [`SparseLinearDde`] with sparse ones at `O(nnz)` per evaluation); [`History`]: the initial function
 //!   `phi` (constant, a closure, or a previous [`Trajectory`]).
 //! - [`DdeIntegrator`]: one object-safe trait for every method; the [`registry()`] lists them
 //!   (with [`integrator_by_name`] and [`INTEGRATOR_NAMES`]):
@@ -54,6 +55,7 @@ pub mod method_of_steps;
 pub mod options;
 pub mod registry;
 pub mod rk4_hermite;
+pub mod sparse;
 pub mod system;
 #[cfg(feature = "testing")]
 pub mod testing;
@@ -70,5 +72,6 @@ pub use method_of_steps::{Dop853, Dp54, EmbeddedPair, MethodOfSteps, MethodOfSte
 pub use options::{IntegratorOptions, MethodOfStepsOptions, Output, Rk4Options};
 pub use registry::{integrator_by_name, registry, IntegratorEntry, INTEGRATOR_NAMES};
 pub use rk4_hermite::Rk4Hermite;
+pub use sparse::{CsrMatrix, SparseLinearDde};
 pub use system::{DdeSystem, FnSystem};
 pub use trajectory::{Counts, Trajectory};

@@ -27,7 +27,8 @@ pub struct Counts {
     pub fixed_point_iterations: u64,
     /// The most steps of history held at once to look delayed values up (RK4: the ring buffer,
     /// `ceil(tau_max / h) + 3`; method of steps: the dense-output steps stored, of which those
-    /// older than `t - tau_max` are dropped in batches of at least 1024). Bounded by the delay,
+    /// older than `t - tau_max` are dropped in batches of 1024, or fewer when 1024 steps of
+    /// dense output would exceed 1 MiB). Bounded by the delay,
     /// not by the length of the simulation.
     pub peak_history_steps: u64,
 }

@@ -9,7 +9,7 @@ use spectral::roots::{finder_by_name, NewtonFinder, Problem as RootProblem, Regi
 use spectral::SpectralError;
 
 use super::{fmt_num, json, values, CliError};
-use crate::problem::{Problem, ProblemKind};
+use crate::problem::{spectral_problem_of, Problem, ProblemKind};
 use crate::stability::{abscissa, AbscissaMethod};
 
 /// Arguments of `dde roots`.
@@ -130,6 +130,7 @@ fn stats_json(s: &spectral::roots::Stats) -> Value {
 
 pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
+    problem.check_dense_conversion("`dde roots`")?;
     let region = parse_region(&args.region)?;
     let finder: Box<dyn RootFinder> = if args.guess.is_empty() {
         finder_by_name(&args.method).map_err(spectral_error)?
@@ -221,7 +222,11 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
 pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
     let method: AbscissaMethod = args.method.parse().map_err(CliError::input)?;
-    let rp = root_problem(&problem)?;
+    // A sparse system: dense up to its limit, the sparse characteristic function above.
+    let rp = match &problem.kind {
+        ProblemKind::SparseSystem(sys) => spectral_problem_of(sys, &problem.path)?,
+        _ => root_problem(&problem)?,
+    };
     let a = abscissa(&rp, method).map_err(spectral_error)?;
     if args.json {
         let v = json!({

@@ -21,6 +21,7 @@ pub struct ShowArgs {
 pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
     let start = std::time::Instant::now();
     let problem = Problem::from_file(&args.file)?;
+    problem.check_dense_conversion("`dde show` (it prints the expansion of det M(s))")?;
     // A nonlinear system without an equilibrium is a numerical failure (exit 1).
     if let ProblemKind::Nonlinear(nl) = &problem.kind {
         nl.linearise()

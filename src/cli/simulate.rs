@@ -11,7 +11,8 @@ use super::study::Progress;
 use super::{fmt_num, json, values, CliError};
 use crate::problem::{Problem, ProblemKind};
 use crate::simulation::{
-    default_step, forced_coupled_system, simulate_into, LinearDde, SimulationError,
+    default_step, default_step_sparse, forced_coupled_system, simulate_into, sparse_linear_dde,
+    LinearDde, SimulationError,
 };
 
 /// Arguments of `dde simulate`.
@@ -62,6 +63,11 @@ pub struct SimulateArgs {
     /// Print a JSON summary (final state, counts).
     #[arg(long)]
     json: bool,
+    /// Only these states in the output (the CSV's columns, the summary's final state): names
+    /// as in the CSV header (`x0,x17` for a linear system, `th_1,dth_1` for a resonator),
+    /// comma-separated, in the order given. Default: every state.
+    #[arg(long, value_delimiter = ',', value_name = "NAME,...")]
+    states: Vec<String>,
     /// No progress bar (one is drawn on stderr only when it is a terminal).
     #[arg(long)]
     quiet: bool,
@@ -129,23 +135,42 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
     if let ProblemKind::Nonlinear(nl) = &problem.kind {
         return run_nonlinear(args, &problem, nl, out);
     }
-    let (system, dde) = match &problem.kind {
+    let mut dense: Option<(spectral::LinearDelaySystem, LinearDde)> = None;
+    let mut sparse: Option<(&spectral::sparse::SparseDelaySystem, integrators::SparseLinearDde)> =
+        None;
+    match &problem.kind {
         ProblemKind::QuasiPolynomial(_) => {
             return Err(CliError::input(format!(
             "{}: [quasi_polynomial] has no state to simulate; give a [linear_system] or a [resonator]",
             problem.path.display()
         )))
         }
-        ProblemKind::LinearSystem(sys) => (
-            sys.clone(),
-            LinearDde::new(sys, None).map_err(|e| integrator_error(e, "--step"))?,
-        ),
-        ProblemKind::Resonator(cs) => (
-            cs.linear_system(),
-            forced_coupled_system(cs, problem.simulation.forcing_amplitude)
-                .map_err(|e| integrator_error(e, "--step"))?,
-        ),
+        ProblemKind::LinearSystem(sys) => {
+            dense = Some((
+                sys.clone(),
+                LinearDde::new(sys, None).map_err(|e| integrator_error(e, "--step"))?,
+            ))
+        }
+        // Compressed rows, O(nnz) per evaluation: no n x n matrix at any size.
+        ProblemKind::SparseSystem(sys) => {
+            sparse = Some((
+                sys,
+                sparse_linear_dde(sys).map_err(|e| integrator_error(e, "--step"))?,
+            ))
+        }
+        ProblemKind::Resonator(cs) => {
+            dense = Some((
+                cs.linear_system(),
+                forced_coupled_system(cs, problem.simulation.forcing_amplitude)
+                    .map_err(|e| integrator_error(e, "--step"))?,
+            ))
+        }
         ProblemKind::Nonlinear(_) => unreachable!("handled above"),
+    }
+    let (dde, delays): (&dyn DdeSystem, Vec<f64>) = match (&dense, &sparse) {
+        (Some((system, dde)), _) => (dde as &dyn DdeSystem, system.delays()),
+        (None, Some((system, dde))) => (dde as &dyn DdeSystem, system.delays()),
+        (None, None) => unreachable!("one of the two was built"),
     };
     let fixed_step = args.method == "rk4-hermite";
     let misplaced = if fixed_step {
@@ -177,12 +202,12 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
     if args.every == 0 {
         return Err(CliError::input("--every must be at least 1"));
     }
-    let dt = args
-        .step
-        .or(args.dt)
-        .unwrap_or_else(|| default_step(&system));
-    let longest = system
-        .delays()
+    let dt = args.step.or(args.dt).unwrap_or_else(|| match (&dense, &sparse) {
+        (Some((system, _)), _) => default_step(system),
+        (None, Some((system, dde))) => default_step_sparse(system, dde),
+        (None, None) => unreachable!("one of the two was built"),
+    });
+    let longest = delays
         .iter()
         .enumerate()
         .max_by(|a, b| a.1.total_cmp(b.1))
@@ -203,7 +228,7 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
         ..IntegratorOptions::default()
     };
     let header = state_names(&problem);
-    finish(args, &problem, &dde, &header, &options, step_flag, out).map_err(|mut e| {
+    finish(args, &problem, dde, &header, &options, step_flag, out).map_err(|mut e| {
         if e.status == 2 && e.message.contains("the history for the delay") {
             e.message = format!(
                 "{}: field `{delay_field}` with {step_flag}: {}",
@@ -233,14 +258,16 @@ fn state_names(problem: &Problem) -> Vec<String> {
 struct CsvSink<'a> {
     out: &'a mut dyn Write,
     error: Option<io::Error>,
+    /// The states written (`--states`), in order.
+    select: &'a [usize],
 }
 
 impl SampleSink for CsvSink<'_> {
     fn sample(&mut self, t: f64, x: &[f64], _dx: &[f64]) -> Result<(), IntegratorError> {
         let mut row = || -> io::Result<()> {
             write!(self.out, "{t}")?;
-            for v in x {
-                write!(self.out, ",{v:e}")?;
+            for &i in self.select {
+                write!(self.out, ",{:e}", x[i])?;
             }
             writeln!(self.out)
         };
@@ -252,21 +279,43 @@ impl SampleSink for CsvSink<'_> {
     }
 }
 
-/// Keeps the count of samples and the last one, for the summary.
-struct SummarySink {
+/// Keeps the count of samples and the last one (its selected states), for the summary.
+struct SummarySink<'a> {
     samples: usize,
     t: f64,
     x: Vec<f64>,
+    select: &'a [usize],
 }
 
-impl SampleSink for SummarySink {
+impl SampleSink for SummarySink<'_> {
     fn sample(&mut self, t: f64, x: &[f64], _dx: &[f64]) -> Result<(), IntegratorError> {
         self.samples += 1;
         self.t = t;
         self.x.clear();
-        self.x.extend_from_slice(x);
+        self.x.extend(self.select.iter().map(|&i| x[i]));
         Ok(())
     }
+}
+
+/// The indices of `--states` among `names` (every state without the option).
+fn selection(states: &[String], names: &[String]) -> Result<Vec<usize>, CliError> {
+    if states.is_empty() {
+        return Ok((0..names.len()).collect());
+    }
+    states
+        .iter()
+        .map(|s| {
+            let s = s.trim();
+            names.iter().position(|n| n == s).ok_or_else(|| {
+                let known = if names.len() > 8 {
+                    format!("{} .. {}", names[0], names[names.len() - 1])
+                } else {
+                    names.join(", ")
+                };
+                CliError::input(format!("--states: unknown state `{s}` (the states: {known})"))
+            })
+        })
+        .collect()
 }
 
 fn finish(
@@ -285,17 +334,23 @@ fn finish(
             .clone()
             .unwrap_or_else(|| vec![0.0; problem.dim()]),
     );
+    let select = selection(&args.states, header_names)?;
+    let selected_names: Vec<String> = select.iter().map(|&i| header_names[i].clone()).collect();
     let start = std::time::Instant::now();
     if args.csv {
         let mut header = String::from("t");
-        for name in header_names {
+        for name in &selected_names {
             header.push(',');
             header.push_str(name);
         }
         writeln!(out, "{header}").map_err(|e| CliError::output(&e))?;
         let progress = Progress::new(PROGRESS_STEPS, args.quiet, "simulate");
         let mut sink = Progressed {
-            inner: CsvSink { out, error: None },
+            inner: CsvSink {
+                out,
+                error: None,
+                select: &select,
+            },
             progress: &progress,
             t_end: args.t_end,
         };
@@ -313,6 +368,7 @@ fn finish(
             samples: 0,
             t: 0.0,
             x: Vec::new(),
+            select: &select,
         },
         progress: &progress,
         t_end: args.t_end,
@@ -334,7 +390,7 @@ fn finish(
             "file": problem.path.display().to_string(),
             "method": method,
             "t_end": sink.t,
-            "states": header_names,
+            "states": selected_names,
             "final_state": sink.x,
             "samples": sink.samples,
             "stats": json::stats(wall, json!({
@@ -349,7 +405,7 @@ fn finish(
         [
             format!("method      {method}"),
             format!("t           0 .. {}", fmt_num(sink.t)),
-            format!("states      [{}]", state_names(problem).join(", ")),
+            format!("states      [{}]", selected_names.join(", ")),
             format!("x(t_end)    [{}]", state.join(", ")),
             format!(
                 "work        {} steps ({} rejected), {} right-hand sides, {} s",

@@ -113,6 +113,7 @@ pub(crate) fn read_problem(path: &Path) -> Result<(String, Problem), CliError> {
         })
     })?;
     let problem = Problem::from_toml(&text, path)?;
+    problem.check_dense_conversion("`dde sweep --vary` and `dde chart`")?;
     Ok((text, problem))
 }
 

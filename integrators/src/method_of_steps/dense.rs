@@ -11,6 +11,9 @@
 
 use super::pair::EmbeddedPair;
 
+/// The dead coefficients [`Dense::prune`] lets accumulate before it drops them: 1 MiB.
+const DRAIN_BYTES: usize = 1 << 20;
+
 /// The dense output of the recent steps: contiguous storage from `start` on; the prefix of
 /// steps older than `tau_max` is dropped in amortised O(1) (capacity is kept, so the step loop
 /// does not allocate once warmed up).
@@ -105,7 +108,13 @@ impl Dense {
         while self.start + 1 < self.steps.len() && self.steps[self.start].1 < t_keep {
             self.start += 1;
         }
-        if self.start >= 1024 && 2 * self.start >= self.steps.len() {
+        // Drop in batches (amortised O(1) per step: at most as many steps are moved as were
+        // dropped) of at least 1024 steps or 1 MiB of coefficients, whichever is fewer steps,
+        // so that a system of thousands of states holds about twice its live window, not 1024
+        // dead steps of `ncoef n` values each (168 MB at 4098 states with Dormand-Prince 5(4)).
+        let step_bytes = (self.ncoef * self.dim * std::mem::size_of::<f64>()).max(1);
+        let batch = (1024usize).min((DRAIN_BYTES / step_bytes).max(1));
+        if self.start >= batch && 2 * self.start >= self.steps.len() {
             self.steps.drain(..self.start);
             self.coef.drain(..self.start * self.ncoef * self.dim);
             for c in cursors.iter_mut() {
