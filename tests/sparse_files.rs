@@ -496,8 +496,14 @@ fn small_chain_gives_the_same_trajectory_from_dense_triplets_and_mtx() {
         assert_eq!(other.0, runs[0].0);
         assert_close_rows(&other.1, &runs[0].1, 1e-12);
     }
-    // The first inertia was turned: it moves; and the spectrum agrees too.
+    // The first inertia was turned: it moves.
     assert!(runs[0].1.last().unwrap()[1] != 1.0);
+    // The spectrum agrees too (on 3 inertias: the certified abscissa of 16 states takes long in
+    // a debug build).
+    let dir = temp_dir("chain3");
+    let (c, t, f) = chain_files(&dir, 3);
+    let d = write(&dir, "dense.toml", &dense_toml(&c));
+    let paths = [&d, &t, &f].map(|p| p.to_str().unwrap().to_string());
     let a: Vec<f64> = paths
         .iter()
         .map(|p| json(&["abscissa", p, "--json"])["abscissa"].as_f64().unwrap())
@@ -508,7 +514,7 @@ fn small_chain_gives_the_same_trajectory_from_dense_triplets_and_mtx() {
 #[test]
 fn chain_of_4098_states_simulates_from_triplets_and_mtx() {
     let dir = temp_dir("chain2048");
-    let (c, t, f) = chain_files(&dir, 2048);
+    let (c, t, f) = chain_files(&dir, 2049);
     assert_eq!(c.n, 4098);
     let start = std::time::Instant::now();
     let last = format!("x{}", c.n - 1);
