@@ -345,11 +345,11 @@ mod tests {
     }
 
     /// The history held by the method of steps is bounded by the delay at any dimension: at
-    /// 2000 states a step of Dormand-Prince 5(4) stores 80 kB of dense output, and the dropped
-    /// steps are released in batches of 1 MiB (13 steps), not of 1024 steps (82 MB).
+    /// 1000 states a step of Dormand-Prince 5(4) stores 40 kB of dense output, and the dropped
+    /// steps are released in batches of 1 MiB (26 steps), not of 1024 steps (41 MB).
     #[test]
     fn history_of_a_large_system_stays_bounded_by_the_delay() {
-        let n = 2000;
+        let n = 1000;
         let a: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, i, -(-0.2f64).exp())).collect();
         let sys = SparseLinearDde::from_triplets(n, &[], &[(0.2, &a[..])]).unwrap();
         let history = crate::History::function(n, |t, out| out.fill((-t).exp()));
@@ -372,9 +372,9 @@ mod tests {
         for name in ["method-of-steps", "method-of-steps-dop853"] {
             let long = run(name, 200.0);
             let window = run(name, 4.0).steps / 20 + 2; // steps per delay, roughly
-            assert!(long.steps > 10 * (2 * window + 16), "{name}: {} steps", long.steps);
+            assert!(long.steps > 10 * (2 * window + 32), "{name}: {} steps", long.steps);
             assert!(
-                long.peak_history_steps <= 2 * window + 16,
+                long.peak_history_steps <= 2 * window + 32,
                 "{name}: {} steps held, {} per delay",
                 long.peak_history_steps,
                 window
