@@ -78,7 +78,9 @@ pub fn parse(text: &str, path: &Path) -> Result<MatrixMarket, MatrixMarketError>
         message,
     };
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
-    let (_, header) = lines.next().ok_or_else(|| err(1, "the file is empty".into()))?;
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| err(1, "the file is empty".into()))?;
     let words: Vec<String> = header
         .split_whitespace()
         .map(str::to_ascii_lowercase)
@@ -139,9 +141,12 @@ pub fn parse(text: &str, path: &Path) -> Result<MatrixMarket, MatrixMarketError>
         !t.is_empty() && !t.starts_with('%')
     });
     let last_line = text.lines().count().max(1);
-    let (size_no, size_line) = content
-        .next()
-        .ok_or_else(|| err(last_line, "the size line `ROWS COLS ENTRIES` is missing".into()))?;
+    let (size_no, size_line) = content.next().ok_or_else(|| {
+        err(
+            last_line,
+            "the size line `ROWS COLS ENTRIES` is missing".into(),
+        )
+    })?;
     let size: Vec<&str> = size_line.split_whitespace().collect();
     let count = |s: &str, what: &str| -> Result<usize, MatrixMarketError> {
         s.parse::<usize>().map_err(|_| {
@@ -281,7 +286,8 @@ mod tests {
             .unwrap();
         assert_eq!((m.rows, m.cols), (2, 3));
         assert_eq!(m.entries, vec![(0, 0, 1.5), (1, 2, -0.2), (0, 0, 1.0)]);
-        let s = p("%%MatrixMarket matrix coordinate integer symmetric\n2 2 2\n1 1 4\n2 1 -1\n").unwrap();
+        let s = p("%%MatrixMarket matrix coordinate integer symmetric\n2 2 2\n1 1 4\n2 1 -1\n")
+            .unwrap();
         assert_eq!(s.entries, vec![(0, 0, 4.0), (1, 0, -1.0), (0, 1, -1.0)]);
         let k = p("%%matrixmarket MATRIX Coordinate real skew-symmetric\n2 2 1\n2 1 3\n").unwrap();
         assert_eq!(k.entries, vec![(1, 0, 3.0), (0, 1, -3.0)]);
@@ -290,19 +296,67 @@ mod tests {
     #[test]
     fn errors_name_the_line() {
         let cases = [
-            ("%%MatrixMarket matrix coordinate pattern general\n2 2 1\n1 1\n", "line 1", "pattern"),
-            ("%%MatrixMarket matrix array real general\n2 2\n1\n2\n3\n4\n", "line 1", "array"),
-            ("%%MatrixMarket matrix coordinate complex general\n", "line 1", "complex"),
+            (
+                "%%MatrixMarket matrix coordinate pattern general\n2 2 1\n1 1\n",
+                "line 1",
+                "pattern",
+            ),
+            (
+                "%%MatrixMarket matrix array real general\n2 2\n1\n2\n3\n4\n",
+                "line 1",
+                "array",
+            ),
+            (
+                "%%MatrixMarket matrix coordinate complex general\n",
+                "line 1",
+                "complex",
+            ),
             ("hello\n", "line 1", "header"),
-            ("%%MatrixMarket matrix coordinate real general\n2 2 1\n3 1 1.0\n", "line 3", "row index 3"),
-            ("%%MatrixMarket matrix coordinate real general\n2 2 1\n0 1 1.0\n", "line 3", "row index 0"),
-            ("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 nan\n", "line 3", "not finite"),
-            ("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 x\n", "line 3", "not a number"),
-            ("%%MatrixMarket matrix coordinate real general\n2 2 2\n1 1 1\n", "line 3", "after 1 of the 2"),
-            ("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 1\n2 2 2\n", "line 4", "more entries"),
-            ("%%MatrixMarket matrix coordinate real symmetric\n2 2 1\n1 2 1\n", "line 3", "above the diagonal"),
-            ("%%MatrixMarket matrix coordinate real general\n2 -2 1\n", "line 2", "COLS"),
-            ("%%MatrixMarket matrix coordinate real general\n", "line 1", "size line"),
+            (
+                "%%MatrixMarket matrix coordinate real general\n2 2 1\n3 1 1.0\n",
+                "line 3",
+                "row index 3",
+            ),
+            (
+                "%%MatrixMarket matrix coordinate real general\n2 2 1\n0 1 1.0\n",
+                "line 3",
+                "row index 0",
+            ),
+            (
+                "%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 nan\n",
+                "line 3",
+                "not finite",
+            ),
+            (
+                "%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 x\n",
+                "line 3",
+                "not a number",
+            ),
+            (
+                "%%MatrixMarket matrix coordinate real general\n2 2 2\n1 1 1\n",
+                "line 3",
+                "after 1 of the 2",
+            ),
+            (
+                "%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 1\n2 2 2\n",
+                "line 4",
+                "more entries",
+            ),
+            (
+                "%%MatrixMarket matrix coordinate real symmetric\n2 2 1\n1 2 1\n",
+                "line 3",
+                "above the diagonal",
+            ),
+            (
+                "%%MatrixMarket matrix coordinate real general\n2 -2 1\n",
+                "line 2",
+                "COLS",
+            ),
+            (
+                "%%MatrixMarket matrix coordinate real general\n",
+                "line 1",
+                "size line",
+            ),
         ];
         for (text, line, what) in cases {
             let e = p(text).unwrap_err().to_string();
@@ -310,7 +364,9 @@ mod tests {
             assert!(e.contains(line), "{text}: {e}");
             assert!(e.contains(what), "{text}: {e}");
         }
-        let e = read(Path::new("/nonexistent/a0.mtx")).unwrap_err().to_string();
+        let e = read(Path::new("/nonexistent/a0.mtx"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("/nonexistent/a0.mtx: cannot read"), "{e}");
     }
 }

@@ -554,8 +554,7 @@ pub fn spectral_problem_of(
         // MERGE: return Ok(RootProblem::from_sparse_system(system.clone()));
         return Err(ProblemError::TooLargeForDense {
             file: file.to_path_buf(),
-            what: "`dde abscissa` (the sparse characteristic function is not wired in yet)"
-                .into(),
+            what: "`dde abscissa` (the sparse characteristic function is not wired in yet)".into(),
             dim: system.dim(),
             limit: MAX_DENSE_FROM_SPARSE,
         });
@@ -794,7 +793,12 @@ fn parse_linear_system(
     let mut delayed = Vec::with_capacity(raw.delayed.len());
     for (k, ((_, a), &tau)) in raw.delayed.iter().zip(&taus).enumerate() {
         let a_field = format!("linear_system.delayed[{k}].a");
-        let matrix = parse_matrix(&ev.rows(&a_field, &dense_rows(a))?, &a_field, Some(n), invalid)?;
+        let matrix = parse_matrix(
+            &ev.rows(&a_field, &dense_rows(a))?,
+            &a_field,
+            Some(n),
+            invalid,
+        )?;
         delayed.push(DelayedTerm { tau, matrix });
     }
     LinearDelaySystem::new(a0, delayed)
@@ -815,11 +819,7 @@ fn parse_sparse_system(
     if a0.cols() != n {
         return Err(invalid(
             "linear_system.a0".into(),
-            format!(
-                "a {} x {} matrix: a0 must be square",
-                a0.rows(),
-                a0.cols()
-            ),
+            format!("a {} x {} matrix: a0 must be square", a0.rows(), a0.cols()),
         ));
     }
     let mut delayed = Vec::with_capacity(raw.delayed.len());
@@ -854,7 +854,10 @@ fn sparse_matrix(
             let m = parse_matrix(&ev.rows(field, rows)?, field, None, invalid)?;
             let n = m.nrows();
             if n > MAX_SPARSE_DIM {
-                return Err(invalid(field.into(), format!("{n} rows: at most {MAX_SPARSE_DIM}")));
+                return Err(invalid(
+                    field.into(),
+                    format!("{n} rows: at most {MAX_SPARSE_DIM}"),
+                ));
             }
             return Ok(SparseMatrix::from_dense_column_major(n, n, m.as_slice()));
         }

@@ -54,9 +54,18 @@ fn json(args: &[&str]) -> Value {
 fn assert_bad(path: &Path, needles: &[&str]) {
     let out = dde(&["show", path.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{}: stderr {stderr}", path.display());
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}: stderr {stderr}",
+        path.display()
+    );
     for n in needles {
-        assert!(stderr.contains(n), "{}: `{stderr}` does not name `{n}`", path.display());
+        assert!(
+            stderr.contains(n),
+            "{}: `{stderr}` does not name `{n}`",
+            path.display()
+        );
     }
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
@@ -159,7 +168,10 @@ fn triplets_and_matrix_market_give_the_dense_system() {
     }
     let paths: Vec<&str> = files.iter().map(|p| p.to_str().unwrap()).collect();
     // The same spectrum: abscissa and the characteristic quasi-polynomial.
-    let a: Vec<Value> = paths.iter().map(|p| json(&["abscissa", p, "--json"])).collect();
+    let a: Vec<Value> = paths
+        .iter()
+        .map(|p| json(&["abscissa", p, "--json"]))
+        .collect();
     for other in &a[1..] {
         assert_eq!(other["abscissa"], a[0]["abscissa"]);
         assert_eq!(other["certified"], a[0]["certified"]);
@@ -172,15 +184,23 @@ fn triplets_and_matrix_market_give_the_dense_system() {
     // The same trajectory (the sparse right-hand side sums in another order).
     let sim: Vec<(String, Vec<Vec<f64>>)> = paths
         .iter()
-        .map(|p| csv_rows(&ok_stdout(&["simulate", p, "--t-end", "5", "--csv", "--every", "50"])))
+        .map(|p| {
+            csv_rows(&ok_stdout(&[
+                "simulate", p, "--t-end", "5", "--csv", "--every", "50",
+            ]))
+        })
         .collect();
     for other in &sim[1..] {
         assert_eq!(other.0, sim[0].0);
         assert_close_rows(&other.1, &sim[0].1, 1e-12);
     }
     for method in ["method-of-steps", "method-of-steps-dop853"] {
-        let d = json(&["simulate", paths[0], "--t-end", "3", "--method", method, "--json"]);
-        let m = json(&["simulate", paths[2], "--t-end", "3", "--method", method, "--json"]);
+        let d = json(&[
+            "simulate", paths[0], "--t-end", "3", "--method", method, "--json",
+        ]);
+        let m = json(&[
+            "simulate", paths[2], "--t-end", "3", "--method", method, "--json",
+        ]);
         let (d, m) = (&d["final_state"], &m["final_state"]);
         for k in 0..2 {
             let (x, y) = (d[k].as_f64().unwrap(), m[k].as_f64().unwrap());
@@ -214,14 +234,22 @@ fn duplicates_are_summed_and_values_may_be_expressions() {
         "sym.mtx",
         "%%MatrixMarket matrix coordinate integer symmetric\n3 3 4\n1 1 -2\n2 1 1\n3 2 1\n2 1 1\n",
     );
-    let p = write(&dir, "sym.toml", "[linear_system]\na0 = { file = \"sym.mtx\" }\n");
+    let p = write(
+        &dir,
+        "sym.toml",
+        "[linear_system]\na0 = { file = \"sym.mtx\" }\n",
+    );
     let ProblemKind::SparseSystem(s) = Problem::from_file(&p).unwrap().kind else {
         panic!()
     };
     let d = s.to_dense();
     let a0 = d.a0();
     assert_eq!(a0[(0, 0)], -2.0);
-    assert_eq!((a0[(1, 0)], a0[(0, 1)]), (2.0, 2.0), "duplicate and mirror summed");
+    assert_eq!(
+        (a0[(1, 0)], a0[(0, 1)]),
+        (2.0, 2.0),
+        "duplicate and mirror summed"
+    );
     assert_eq!((a0[(2, 1)], a0[(1, 2)]), (1.0, 1.0));
     assert_eq!(a0[(2, 2)], 0.0);
     // A dense a0 with a sparse delayed matrix is a sparse system.
@@ -241,13 +269,18 @@ fn duplicates_are_summed_and_values_may_be_expressions() {
 #[test]
 fn bad_sparse_input_is_status_2_naming_the_field_entry_or_line() {
     let dir = temp_dir("bad");
-    let toml = |name: &str, a0: &str| {
-        write(&dir, name, &format!("[linear_system]\na0 = {a0}\n"))
-    };
+    let toml = |name: &str, a0: &str| write(&dir, name, &format!("[linear_system]\na0 = {a0}\n"));
     let sparse = |entries: &str| format!("{{ rows = 2, cols = 2, entries = [{entries}] }}");
     // Triplets.
     let p = toml("range.toml", &sparse("[0, 0, 1.0], [2, 0, 1.0]"));
-    assert_bad(&p, &["range.toml", "linear_system.a0.entries[1]", "row index 2 is out of range"]);
+    assert_bad(
+        &p,
+        &[
+            "range.toml",
+            "linear_system.a0.entries[1]",
+            "row index 2 is out of range",
+        ],
+    );
     let p = toml("negative.toml", &sparse("[0, -1, 1.0]"));
     assert_bad(&p, &["linear_system.a0.entries[0]", "column index -1"]);
     let p = toml("float_index.toml", &sparse("[0.5, 0, 1.0]"));
@@ -268,7 +301,10 @@ fn bad_sparse_input_is_status_2_naming_the_field_entry_or_line() {
     assert_bad(&p, &["linear_system.a0.rows", "missing"]);
     let p = toml("zero_size.toml", "{ rows = 0, cols = 2 }");
     assert_bad(&p, &["linear_system.a0.rows"]);
-    let p = toml("huge.toml", "{ rows = 1000000000000, cols = 1000000000000 }");
+    let p = toml(
+        "huge.toml",
+        "{ rows = 1000000000000, cols = 1000000000000 }",
+    );
     assert_bad(&p, &["linear_system.a0.rows"]);
     let p = toml("not_square.toml", "{ rows = 2, cols = 3 }");
     assert_bad(&p, &["linear_system.a0", "must be square"]);
@@ -306,16 +342,37 @@ fn bad_sparse_input_is_status_2_naming_the_field_entry_or_line() {
     assert_bad(&p, &["linear_system.a0.file", "nowhere.mtx", "cannot read"]);
     let p = toml("file_and_size.toml", "{ file = \"a.mtx\", rows = 2 }");
     assert_bad(&p, &["linear_system.a0.rows", "no other key"]);
-    let p = mtx("header.mtx", "%%MatrixMarket matrix coordinate real\n1 1 0\n");
-    assert_bad(&p, &["linear_system.a0.file", "header.mtx line 1", "header"]);
-    let p = mtx("pattern.mtx", "%%MatrixMarket matrix coordinate pattern general\n1 1 1\n1 1\n");
+    let p = mtx(
+        "header.mtx",
+        "%%MatrixMarket matrix coordinate real\n1 1 0\n",
+    );
+    assert_bad(
+        &p,
+        &["linear_system.a0.file", "header.mtx line 1", "header"],
+    );
+    let p = mtx(
+        "pattern.mtx",
+        "%%MatrixMarket matrix coordinate pattern general\n1 1 1\n1 1\n",
+    );
     assert_bad(&p, &["pattern.mtx line 1", "pattern", "no values"]);
-    let p = mtx("complex.mtx", "%%MatrixMarket matrix coordinate complex general\n1 1 0\n");
+    let p = mtx(
+        "complex.mtx",
+        "%%MatrixMarket matrix coordinate complex general\n1 1 0\n",
+    );
     assert_bad(&p, &["complex.mtx line 1", "complex"]);
-    let p = mtx("array.mtx", "%%MatrixMarket matrix array real general\n1 1\n1.0\n");
+    let p = mtx(
+        "array.mtx",
+        "%%MatrixMarket matrix array real general\n1 1\n1.0\n",
+    );
     assert_bad(&p, &["array.mtx line 1", "array"]);
-    let p = mtx("mtx_range.mtx", &format!("{head}% c\n2 2 2\n1 1 1.0\n2 3 1.0\n"));
-    assert_bad(&p, &["mtx_range.mtx line 5", "column index 3 is out of range"]);
+    let p = mtx(
+        "mtx_range.mtx",
+        &format!("{head}% c\n2 2 2\n1 1 1.0\n2 3 1.0\n"),
+    );
+    assert_bad(
+        &p,
+        &["mtx_range.mtx line 5", "column index 3 is out of range"],
+    );
     let p = mtx("mtx_zero.mtx", &format!("{head}2 2 1\n0 1 1.0\n"));
     assert_bad(&p, &["mtx_zero.mtx line 3", "1-based"]);
     let p = mtx("mtx_nan.mtx", &format!("{head}2 2 2\n1 1 1.0\n2 2 NaN\n"));
@@ -491,7 +548,11 @@ fn small_chain_gives_the_same_trajectory_from_dense_triplets_and_mtx() {
         .iter()
         .map(|p| csv_rows(&ok_stdout(&["simulate", p, "--t-end", "2", "--csv"])))
         .collect();
-    assert_eq!(runs[0].1.len(), 2001, "the default step 1e-3 (rho = 20, tau / 20 = 2.5e-3)");
+    assert_eq!(
+        runs[0].1.len(),
+        2001,
+        "the default step 1e-3 (rho = 20, tau / 20 = 2.5e-3)"
+    );
     for other in &runs[1..] {
         assert_eq!(other.0, runs[0].0);
         assert_close_rows(&other.1, &runs[0].1, 1e-12);
@@ -506,7 +567,11 @@ fn small_chain_gives_the_same_trajectory_from_dense_triplets_and_mtx() {
     let paths = [&d, &t, &f].map(|p| p.to_str().unwrap().to_string());
     let a: Vec<f64> = paths
         .iter()
-        .map(|p| json(&["abscissa", p, "--json"])["abscissa"].as_f64().unwrap())
+        .map(|p| {
+            json(&["abscissa", p, "--json"])["abscissa"]
+                .as_f64()
+                .unwrap()
+        })
         .collect();
     assert!(a.iter().all(|x| (x - a[0]).abs() < 1e-12), "{a:?}");
 }
@@ -534,7 +599,10 @@ fn chain_of_4098_states_simulates_from_triplets_and_mtx() {
     assert!(elapsed < 20.0, "two runs took {elapsed} s");
     assert_eq!(rt["states"], serde_json::json!(["x0", "x1", last]));
     assert_eq!(rt["samples"], 501);
-    let (xt, xf) = (rt["final_state"].as_array().unwrap(), rf["final_state"].as_array().unwrap());
+    let (xt, xf) = (
+        rt["final_state"].as_array().unwrap(),
+        rf["final_state"].as_array().unwrap(),
+    );
     for (a, b) in xt.iter().zip(xf) {
         let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
         assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "{a} vs {b}");
@@ -548,9 +616,20 @@ fn chain_of_4098_states_simulates_from_triplets_and_mtx() {
     // from its far end: at t = 0.5 it has travelled 5 inertias, so they agree to round-off.
     let small = temp_dir("chain8b");
     let (_, t8, _) = chain_files(&small, 8);
-    let r8 = json(&["simulate", t8.to_str().unwrap(), "--t-end", "0.5", "--states", "x0,x1", "--json"]);
+    let r8 = json(&[
+        "simulate",
+        t8.to_str().unwrap(),
+        "--t-end",
+        "0.5",
+        "--states",
+        "x0,x1",
+        "--json",
+    ]);
     for k in 0..2 {
-        let (a, b) = (xt[k].as_f64().unwrap(), r8["final_state"][k].as_f64().unwrap());
+        let (a, b) = (
+            xt[k].as_f64().unwrap(),
+            r8["final_state"][k].as_f64().unwrap(),
+        );
         assert!((a - b).abs() < 1e-9, "state {k}: {a} vs {b}");
     }
     // CSV with a state selection: the header and the columns asked for.
@@ -575,11 +654,21 @@ fn chain_of_4098_states_simulates_from_triplets_and_mtx() {
         let out = dde(&cmd);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{cmd:?}: {stderr}");
-        assert!(stderr.contains("linear_system") && stderr.contains("4098 states"), "{stderr}");
+        assert!(
+            stderr.contains("linear_system") && stderr.contains("4098 states"),
+            "{stderr}"
+        );
         assert!(stderr.contains("too large"), "{stderr}");
     }
     // An unknown state in --states.
-    let out = dde(&["simulate", f.to_str().unwrap(), "--t-end", "0.01", "--states", "x4098"]);
+    let out = dde(&[
+        "simulate",
+        f.to_str().unwrap(),
+        "--t-end",
+        "0.01",
+        "--states",
+        "x4098",
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--states: unknown state `x4098`"));
 }

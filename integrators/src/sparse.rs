@@ -97,7 +97,8 @@ impl CsrMatrix {
     /// The stored entries as `(row, col, value)`, row by row.
     pub fn triplets(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
         (0..self.rows).flat_map(move |i| {
-            (self.row_ptr[i]..self.row_ptr[i + 1]).map(move |p| (i, self.col_idx[p], self.values[p]))
+            (self.row_ptr[i]..self.row_ptr[i + 1])
+                .map(move |p| (i, self.col_idx[p], self.values[p]))
         })
     }
 
@@ -186,7 +187,11 @@ impl SparseLinearDde {
     ///
     /// # Errors
     /// [`IntegratorError::InvalidSystem`] for `n = 0` or a matrix that is not `n x n`.
-    pub fn new(n: usize, a0: CsrMatrix, delayed: Vec<(f64, CsrMatrix)>) -> Result<Self, IntegratorError> {
+    pub fn new(
+        n: usize,
+        a0: CsrMatrix,
+        delayed: Vec<(f64, CsrMatrix)>,
+    ) -> Result<Self, IntegratorError> {
         if n == 0 {
             return Err(IntegratorError::InvalidSystem {
                 reason: "the dimension is 0".into(),
@@ -314,16 +319,26 @@ mod tests {
         // A0 = [[1, 2], [3, 4]] given with a duplicate, A1 = [[0, 1], [1, 0]], forced.
         let sparse = SparseLinearDde::from_triplets(
             2,
-            &[(0, 0, 1.0), (1, 1, 4.0), (0, 1, 2.0), (1, 0, 1.0), (1, 0, 2.0)],
+            &[
+                (0, 0, 1.0),
+                (1, 1, 4.0),
+                (0, 1, 2.0),
+                (1, 0, 1.0),
+                (1, 0, 2.0),
+            ],
             &[(0.5, &[(0, 1, 1.0), (1, 0, 1.0)][..])],
         )
         .unwrap()
         .with_forcing(vec![1.0, -1.0], std::f64::consts::FRAC_PI_2)
         .unwrap();
-        let dense = LinearDde::new(2, &[1.0, 2.0, 3.0, 4.0], &[(0.5, &[0.0, 1.0, 1.0, 0.0][..])])
-            .unwrap()
-            .with_forcing(vec![1.0, -1.0], std::f64::consts::FRAC_PI_2)
-            .unwrap();
+        let dense = LinearDde::new(
+            2,
+            &[1.0, 2.0, 3.0, 4.0],
+            &[(0.5, &[0.0, 1.0, 1.0, 0.0][..])],
+        )
+        .unwrap()
+        .with_forcing(vec![1.0, -1.0], std::f64::consts::FRAC_PI_2)
+        .unwrap();
         let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
         sparse.rhs(1.0, &[1.0, 1.0], &[&[2.0, 5.0]], &mut a);
         dense.rhs(1.0, &[1.0, 1.0], &[&[2.0, 5.0]], &mut b);
@@ -336,8 +351,8 @@ mod tests {
     fn bad_entries_are_typed_errors() {
         let e = SparseLinearDde::from_triplets(2, &[(0, 2, 1.0)], &[]).unwrap_err();
         assert!(e.to_string().contains("A0 entry 0 at (0, 2)"), "{e}");
-        let e = SparseLinearDde::from_triplets(1, &[], &[(1.0, &[(0, 0, f64::NAN)][..])])
-            .unwrap_err();
+        let e =
+            SparseLinearDde::from_triplets(1, &[], &[(1.0, &[(0, 0, f64::NAN)][..])]).unwrap_err();
         assert!(e.to_string().contains("A_1"), "{e}");
         assert!(SparseLinearDde::from_triplets(0, &[], &[]).is_err());
         let a = CsrMatrix::from_triplets("A", 3, 3, &[]).unwrap();
@@ -372,7 +387,11 @@ mod tests {
         for name in ["method-of-steps", "method-of-steps-dop853"] {
             let long = run(name, 200.0);
             let window = run(name, 4.0).steps / 20 + 2; // steps per delay, roughly
-            assert!(long.steps > 10 * (2 * window + 32), "{name}: {} steps", long.steps);
+            assert!(
+                long.steps > 10 * (2 * window + 32),
+                "{name}: {} steps",
+                long.steps
+            );
             assert!(
                 long.peak_history_steps <= 2 * window + 32,
                 "{name}: {} steps held, {} per delay",

@@ -136,8 +136,10 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
         return run_nonlinear(args, &problem, nl, out);
     }
     let mut dense: Option<(spectral::LinearDelaySystem, LinearDde)> = None;
-    let mut sparse: Option<(&spectral::sparse::SparseDelaySystem, integrators::SparseLinearDde)> =
-        None;
+    let mut sparse: Option<(
+        &spectral::sparse::SparseDelaySystem,
+        integrators::SparseLinearDde,
+    )> = None;
     match &problem.kind {
         ProblemKind::QuasiPolynomial(_) => {
             return Err(CliError::input(format!(
@@ -202,11 +204,14 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
     if args.every == 0 {
         return Err(CliError::input("--every must be at least 1"));
     }
-    let dt = args.step.or(args.dt).unwrap_or_else(|| match (&dense, &sparse) {
-        (Some((system, _)), _) => default_step(system),
-        (None, Some((system, dde))) => default_step_sparse(system, dde),
-        (None, None) => unreachable!("one of the two was built"),
-    });
+    let dt = args
+        .step
+        .or(args.dt)
+        .unwrap_or_else(|| match (&dense, &sparse) {
+            (Some((system, _)), _) => default_step(system),
+            (None, Some((system, dde))) => default_step_sparse(system, dde),
+            (None, None) => unreachable!("one of the two was built"),
+        });
     let longest = delays
         .iter()
         .enumerate()
@@ -312,7 +317,9 @@ fn selection(states: &[String], names: &[String]) -> Result<Vec<usize>, CliError
                 } else {
                     names.join(", ")
                 };
-                CliError::input(format!("--states: unknown state `{s}` (the states: {known})"))
+                CliError::input(format!(
+                    "--states: unknown state `{s}` (the states: {known})"
+                ))
             })
         })
         .collect()
