@@ -776,7 +776,7 @@ fn parse_linear_system(
         }
     }
     let a0 = parse_matrix(
-        &ev.rows("linear_system.a0", &dense_rows(&raw.a0))?,
+        &ev.rows("linear_system.a0", dense_rows(&raw.a0))?,
         "linear_system.a0",
         None,
         invalid,
@@ -794,7 +794,7 @@ fn parse_linear_system(
     for (k, ((_, a), &tau)) in raw.delayed.iter().zip(&taus).enumerate() {
         let a_field = format!("linear_system.delayed[{k}].a");
         let matrix = parse_matrix(
-            &ev.rows(&a_field, &dense_rows(a))?,
+            &ev.rows(&a_field, dense_rows(a))?,
             &a_field,
             Some(n),
             invalid,

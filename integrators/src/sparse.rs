@@ -10,6 +10,9 @@
 
 use crate::{DdeSystem, IntegratorError};
 
+/// A matrix as `(row, col, value)` triplets, 0-based.
+pub type Triplets<'a> = &'a [(usize, usize, f64)];
+
 /// A real `rows x cols` matrix in compressed-row form: the entries of row `i` are
 /// `values[row_ptr[i]..row_ptr[i + 1]]` in the columns `col_idx[..]` (strictly increasing
 /// within a row; duplicates summed at construction).
@@ -226,8 +229,8 @@ impl SparseLinearDde {
     /// Those of [`CsrMatrix::from_triplets`] and [`SparseLinearDde::new`].
     pub fn from_triplets(
         n: usize,
-        a0: &[(usize, usize, f64)],
-        delayed: &[(f64, &[(usize, usize, f64)])],
+        a0: Triplets<'_>,
+        delayed: &[(f64, Triplets<'_>)],
     ) -> Result<Self, IntegratorError> {
         let a0 = CsrMatrix::from_triplets("A0", n, n, a0)?;
         let ak = delayed
