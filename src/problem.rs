@@ -539,24 +539,24 @@ pub const MAX_SPARSE_DIM: usize = crate::matrix_market::MAX_DIM;
 ///
 /// Up to [`MAX_DENSE_FROM_SPARSE`] states the system is converted to dense matrices and
 /// treated as a dense file is (the exact expansion of `det M(s)` within its budget, else
-/// `det M(s)` by LU). **Above, this is where the sparse characteristic function plugs in**:
-/// `spectral::roots::Problem::from_sparse_system(system.clone())` (being written in the
-/// `spectral` crate); until then a typed error, exit status 2.
+/// `det M(s)` by LU). Above, the problem stays sparse:
+/// [`spectral::roots::Problem::from_sparse_system`] (`det M(s)` by sparse LU, and the
+/// rightmost root's candidates from shift-and-invert Arnoldi on the collocation).
 ///
 /// # Errors
-/// [`ProblemError::Invalid`] for an overflowing coefficient of the expansion (naming
-/// `linear_system`); [`ProblemError::TooLargeForDense`] above the limit (for now).
+/// [`ProblemError::Invalid`] for an overflowing coefficient of the expansion or a failed
+/// sparse ordering (naming `linear_system`).
 pub fn spectral_problem_of(
     system: &SparseDelaySystem,
     file: &Path,
 ) -> Result<RootProblem, ProblemError> {
     if system.dim() > MAX_DENSE_FROM_SPARSE {
-        // MERGE: return Ok(RootProblem::from_sparse_system(system.clone()));
-        return Err(ProblemError::TooLargeForDense {
-            file: file.to_path_buf(),
-            what: "`dde abscissa` (the sparse characteristic function is not wired in yet)".into(),
-            dim: system.dim(),
-            limit: MAX_DENSE_FROM_SPARSE,
+        return RootProblem::from_sparse_system(system.clone()).map_err(|e| {
+            ProblemError::Invalid {
+                file: file.to_path_buf(),
+                field: "linear_system".into(),
+                message: e.to_string(),
+            }
         });
     }
     let dense = system.to_dense();

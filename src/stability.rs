@@ -67,6 +67,8 @@ pub struct Abscissa {
     pub located: Vec<Root>,
     /// Characteristic-function evaluations.
     pub evaluations: u64,
+    /// Shift-and-invert Arnoldi runs (the large sparse path; 0 on the dense path).
+    pub krylov_shifts: u64,
     /// Wall time (s).
     pub wall_time_s: f64,
     /// What happened, for the record.
@@ -114,6 +116,7 @@ pub fn abscissa_with_guesses(
         chain_bound: r.chain_bound,
         located: r.located,
         evaluations: r.stats.evaluations,
+        krylov_shifts: r.stats.krylov_shifts,
         wall_time_s: r.stats.wall_time_s,
         notes: r.notes,
     })

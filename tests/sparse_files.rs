@@ -672,3 +672,38 @@ fn chain_of_4098_states_simulates_from_triplets_and_mtx() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--states: unknown state `x4098`"));
 }
+
+/// `dde abscissa` above the dense limit takes the sparse path (sparse LU, shift-and-invert
+/// Arnoldi, the argument-principle certificate) and finds the closed-form rightmost root of
+/// the passive chain (gain 0): the fixed-free chain's `K / J` has the eigenvalues
+/// `lambda_j = 4 k sin^2((2j - 1) pi / (2 (2m + 1)))`, and each mode the roots of
+/// `s^2 + beta lambda_j s + lambda_j = 0`; the lowest is the rightmost.
+#[test]
+fn abscissa_of_a_large_sparse_chain_matches_the_closed_form() {
+    let dir = temp_dir("chain_abscissa");
+    let m = 101;
+    let mut c = chain(m);
+    c.a1 = vec![(c.n - 1, c.n - 2, 0.0)];
+    let p = write(&dir, "passive.toml", &triplets_toml(&c));
+    let start = std::time::Instant::now();
+    let r = json(&["abscissa", p.to_str().unwrap(), "--json"]);
+    let elapsed = start.elapsed().as_secs_f64();
+    let lambda = 4.0
+        * K
+        * (std::f64::consts::PI / (2.0 * (2 * m + 1) as f64))
+            .sin()
+            .powi(2);
+    let re = -BETA * lambda / 2.0;
+    let im = (lambda - re * re).sqrt();
+    assert_eq!(r["certified"], true, "{r}");
+    assert_eq!(r["stable"], true, "{r}");
+    assert!(r["stats"]["krylov_shifts"].as_u64().unwrap() > 0, "{r}");
+    let root = &r["rightmost"];
+    let (a, b) = (root["re"].as_f64().unwrap(), root["im"].as_f64().unwrap());
+    assert!(
+        (a - re).abs() < 1e-9 && (b - im).abs() < 1e-9,
+        "{a} + {b}i vs {re} + {im}i"
+    );
+    assert!(elapsed < 60.0, "{elapsed} s");
+    eprintln!("abscissa of {} sparse states: {elapsed:.2} s", c.n);
+}

@@ -123,6 +123,7 @@ fn stats_json(s: &spectral::roots::Stats) -> Value {
             "evaluations": s.evaluations,
             "newton_iterations": s.newton_iterations,
             "eigenproblem_size": s.eigenproblem_size,
+            "krylov_shifts": s.krylov_shifts,
             "grid_points": s.grid_points,
         }),
     )
@@ -243,7 +244,10 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
             "chain_bound": a.chain_bound.map(|c| c.0),
             "chain_bound_exact": a.chain_bound.map(|c| c.1),
             "notes": json::notes(&a.notes),
-            "stats": json::stats(a.wall_time_s, json!({"evaluations": a.evaluations})),
+            "stats": json::stats(
+                a.wall_time_s,
+                json!({"evaluations": a.evaluations, "krylov_shifts": a.krylov_shifts}),
+            ),
         });
         return Ok(json::document("abscissa", json::ROOTS_UNITS, v).to_string());
     }

@@ -6,9 +6,9 @@ use nalgebra::DMatrix;
 use super::exact_zero;
 use crate::characteristic::{Characteristic, Determinant};
 use crate::error::SpectralError;
-use crate::sparse::{SparseDelaySystem, SparseDeterminant};
 use crate::linear_system::{DelayedTerm, LinearDelaySystem, MAX_EXPANSION_DIM};
 use crate::quasi_polynomial::{DelayType, ErrorModel, QuasiPolynomial};
+use crate::sparse::{SparseDelaySystem, SparseDeterminant};
 
 /// A root-finding problem: the characteristic function ([`Characteristic`]) and, when
 /// available, a linear delay system whose characteristic function it is.

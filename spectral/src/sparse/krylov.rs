@@ -108,10 +108,12 @@ pub fn eigenvalues_near(
     let d = chebyshev_differentiation(nodes);
     let scale = 2.0 / tau;
     let e = DMatrix::from_fn(nodes, nodes, |i, j| scale * d[(i + 1, j + 1)]);
-    let e_inv = e.try_inverse().ok_or_else(|| SpectralError::NotApplicable {
-        method: "shift-invert Arnoldi on the collocation".into(),
-        reason: "the differentiation block is singular".into(),
-    })?;
+    let e_inv = e
+        .try_inverse()
+        .ok_or_else(|| SpectralError::NotApplicable {
+            method: "shift-invert Arnoldi on the collocation".into(),
+            reason: "the differentiation block is singular".into(),
+        })?;
     let d0 = nalgebra::DVector::from_fn(nodes, |i, _| scale * d[(i + 1, 0)]);
     let g = &e_inv * d0;
     // Lagrange coefficients of each delay and c_k.
@@ -128,7 +130,11 @@ pub fn eigenvalues_near(
         .iter()
         .map(|l| l[0] - (1..=nodes).map(|i| l[i] * g[i - 1]).sum::<f64>())
         .collect();
-    let phases: Vec<Complex64> = system.delayed().iter().map(|t| exp_neg(shift, t.tau)).collect();
+    let phases: Vec<Complex64> = system
+        .delayed()
+        .iter()
+        .map(|t| exp_neg(shift, t.tau))
+        .collect();
     // K = A0 - sigma I + sum_k c_k e^{-sigma tau_k} A_k = -(sigma I - A0 - sum_k (c_k e_k) A_k).
     let weights: Vec<Complex64> = phases.iter().zip(&c).map(|(p, ck)| p * *ck).collect();
     let mut values = vec![Complex64::new(0.0, 0.0); system.pattern().nnz()];
@@ -234,10 +240,11 @@ pub fn eigenvalues_near(
         return Ok(Vec::new());
     }
     let hm = faer::Mat::<Complex64>::from_fn(steps, steps, |i, j| h[(i, j)]);
-    let eig = faer::linalg::solvers::Eigen::new(hm.as_ref()).map_err(|_| SpectralError::EigenSolver {
-        what: "the Arnoldi Hessenberg matrix".into(),
-        size: steps,
-    })?;
+    let eig =
+        faer::linalg::solvers::Eigen::new(hm.as_ref()).map_err(|_| SpectralError::EigenSolver {
+            what: "the Arnoldi Hessenberg matrix".into(),
+            size: steps,
+        })?;
     let beta = h[(steps, steps - 1)].norm();
     let mut pairs = Vec::new();
     let eigvals = eig.S().column_vector();

@@ -74,6 +74,8 @@ pub struct SparseLuFactor {
     growth: f64,
     /// A zero pivot stopped the factorisation: no solves.
     singular: bool,
+    /// Hager iterations of [`SparseLuFactor::inverse_norm_1_estimate`].
+    estimate_iterations: usize,
 }
 
 /// The sign of a permutation, from its cycles.
@@ -114,9 +116,9 @@ impl SparseLuSymbolic {
             let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
             let mut mem = MemBuffer::try_new(colamd::order_scratch::<usize>(n, n, row_idx.len()))
                 .map_err(|e| SpectralError::SparseLu {
-                    what: "M(s)".into(),
-                    reason: format!("workspace of the column ordering: {e:?}"),
-                })?;
+                what: "M(s)".into(),
+                reason: format!("workspace of the column ordering: {e:?}"),
+            })?;
             colamd::order(
                 &mut col_perm,
                 &mut col_perm_inv,
@@ -200,10 +202,7 @@ impl SparseLuSymbolic {
             let u = lu.u_factor_unsorted();
             let l = lu.l_factor_unsorted();
             let mut ln_abs = 0.0;
-            let mut phase = Complex64::new(
-                permutation_sign(&row_perm) * self.col_perm_sign,
-                0.0,
-            );
+            let mut phase = Complex64::new(permutation_sign(&row_perm) * self.col_perm_sign, 0.0);
             let mut max_u: f64 = 0.0;
             let mut zero = false;
             for j in 0..n {
@@ -258,6 +257,7 @@ impl SparseLuSymbolic {
             singular: singular || log_det.is_zero(),
             log_det,
             growth,
+            estimate_iterations: 5,
         })
     }
 }
@@ -266,6 +266,14 @@ impl SparseLuFactor {
     /// `ln |det M|` and its phase.
     pub fn log_det(&self) -> LogDet {
         self.log_det
+    }
+
+    /// At most `iterations` Hager steps in [`Self::inverse_norm_1_estimate`] (default 5; each
+    /// is two solves; one step and Higham's extra vector give a lower bound within a small
+    /// factor for most matrices at a third of the cost).
+    pub fn with_estimate_iterations(mut self, iterations: usize) -> Self {
+        self.estimate_iterations = iterations.max(1);
+        self
     }
 
     /// The observed growth factor `max |U| / max |M|` (at least 1).
@@ -338,7 +346,7 @@ impl SparseLuFactor {
         let mut x = vec![Complex64::new(1.0 / n as f64, 0.0); n];
         let mut estimate = 0.0;
         let mut last_j = usize::MAX;
-        for _ in 0..5 {
+        for _ in 0..self.estimate_iterations {
             if !self.solve_in_place(&mut x) {
                 return f64::INFINITY;
             }
@@ -462,7 +470,10 @@ mod tests {
                 .map(|j| inv.column(j).iter().map(|z| z.norm()).sum::<f64>())
                 .fold(0.0, f64::max);
             let est = f.inverse_norm_1_estimate();
-            assert!(est <= exact * (1.0 + 1e-10) && est >= exact / 10.0, "n = {n}: {est} vs {exact}");
+            assert!(
+                est <= exact * (1.0 + 1e-10) && est >= exact / 10.0,
+                "n = {n}: {est} vs {exact}"
+            );
         }
     }
 

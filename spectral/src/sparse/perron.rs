@@ -16,7 +16,11 @@ use super::SparseDelaySystem;
 /// the roots with `Re s >= c` (`+inf` if `B(c)` is not finite).
 pub fn modulus_bound(system: &SparseDelaySystem, c: f64) -> f64 {
     let n = system.dim();
-    let weights: Vec<f64> = system.delayed().iter().map(|t| (-c * t.tau).exp()).collect();
+    let weights: Vec<f64> = system
+        .delayed()
+        .iter()
+        .map(|t| (-c * t.tau).exp())
+        .collect();
     if weights.iter().any(|w| !w.is_finite()) {
         return f64::INFINITY;
     }
@@ -36,11 +40,7 @@ pub fn modulus_bound(system: &SparseDelaySystem, c: f64) -> f64 {
     let mut best = f64::INFINITY;
     for _ in 0..200 {
         apply(&x, &mut y);
-        let bound = y
-            .iter()
-            .zip(&x)
-            .map(|(b, a)| b / a)
-            .fold(0.0, f64::max);
+        let bound = y.iter().zip(&x).map(|(b, a)| b / a).fold(0.0, f64::max);
         best = best.min(bound);
         // Power step on B + I (keeps x positive, and converges for reducible B too).
         let mut norm = 0.0f64;

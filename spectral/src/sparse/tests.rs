@@ -8,13 +8,27 @@ use crate::roots::{rightmost, Problem, RightmostOptions};
 
 /// A grounded chain of `m` inertias (states `[th_1, dth_1, ..., th_m, dth_m]`), shafts `k`,
 /// stiffness-proportional dampers `beta k`, with a delayed velocity feedback `-g dth_m(t - tau)`
-/// on the last inertia.
+/// on the last inertia, and absolute dampers `alpha` (per unit inertia) to the ground.
 pub(crate) fn chain(m: usize, k: f64, beta: f64, g: f64, tau: f64) -> SparseDelaySystem {
+    damped_chain(m, k, 0.0, beta, g, tau)
+}
+
+pub(crate) fn damped_chain(
+    m: usize,
+    k: f64,
+    alpha: f64,
+    beta: f64,
+    g: f64,
+    tau: f64,
+) -> SparseDelaySystem {
     let n = 2 * m;
     let mut a0 = Vec::new();
     for i in 0..m {
         let (th, om) = (2 * i, 2 * i + 1);
         a0.push((th, om, 1.0));
+        if alpha != 0.0 {
+            a0.push((om, om, -alpha));
+        }
         // Shaft below (to the base for i = 0) and above (none for the last inertia).
         let mut add = |j: Option<usize>, sign: f64| {
             a0.push((om, th, -k * sign));
@@ -51,8 +65,14 @@ fn sparse_rightmost_matches_the_dense_one() {
         assert!(dense.certified, "dense m = {m}: {:?}", dense.notes);
         assert!(sparse.certified, "sparse m = {m}: {:?}", sparse.notes);
         assert!(sparse.stats.krylov_shifts > 0);
-        let (a, b) = (dense.rightmost.unwrap().value, sparse.rightmost.unwrap().value);
-        assert!((a - b).norm() < 1e-9 * (1.0 + a.norm()), "m = {m}: {a} vs {b}");
+        let (a, b) = (
+            dense.rightmost.unwrap().value,
+            sparse.rightmost.unwrap().value,
+        );
+        assert!(
+            (a - b).norm() < 1e-9 * (1.0 + a.norm()),
+            "m = {m}: {a} vs {b}"
+        );
         assert_eq!(dense.count, sparse.count, "m = {m}");
         assert_eq!(dense.stable, sparse.stable);
     }
@@ -75,10 +95,85 @@ fn scaled_samples_have_the_phase_of_the_dense_determinant() {
         dense.derivatives(s, 2, &mut d);
         sparse.derivatives(s, 2, &mut e);
         for k in 1..3 {
-            assert!((d[k] / d[0] - e[k] / e[0]).norm() < 1e-6 * (d[k] / d[0]).norm(), "k = {k}");
+            assert!(
+                (d[k] / d[0] - e[k] / e[0]).norm() < 1e-6 * (d[k] / d[0]).norm(),
+                "k = {k}"
+            );
         }
     }
     // The Perron bound holds for every root right of the line and is far below the norm.
     let b = sparse.modulus_bound(-1.0);
     assert!(b < 0.5 * sparse.system().a0().norm_inf());
+}
+
+/// Timing of the large chains (`cargo test --release -p dde-spectral --lib sparse::tests::large -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn large_chains() {
+    for m in [32usize, 128, 512, 2048] {
+        let sys = damped_chain(m, 100.0, 0.2, 0.002, 0.5, 0.05);
+        let t = std::time::Instant::now();
+        let r = rightmost(
+            &Problem::from_sparse_system(sys).unwrap(),
+            &RightmostOptions::default(),
+        )
+        .unwrap();
+        println!(
+            "m = {m}: {:.3} s, certified {}, abscissa {:e} +- {:.1e}, count {:?}, shifts {}, evals {}, notes {:?}",
+            t.elapsed().as_secs_f64(),
+            r.certified,
+            r.abscissa,
+            r.abscissa_error,
+            r.count,
+            r.stats.krylov_shifts,
+            r.stats.evaluations,
+            r.notes
+        );
+    }
+}
+
+/// Cost of one factorisation, one solve and one sample
+/// (`cargo test --release -p dde-spectral --lib sparse::tests::costs -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn costs() {
+    use crate::Characteristic;
+    for m in [512usize, 2048] {
+        let sys = chain(m, 100.0, 0.002, 0.5, 0.05);
+        let det = SparseDeterminant::new(sys).unwrap();
+        let s = Complex64::new(-0.01, 3.0);
+        let reps = 200;
+        let t = std::time::Instant::now();
+        let mut f = None;
+        for _ in 0..reps {
+            f = det.factor_at(s);
+        }
+        let lu = t.elapsed().as_secs_f64() / reps as f64;
+        let f = f.unwrap();
+        let mut x = vec![Complex64::new(1.0, 0.0); det.system().dim()];
+        let t = std::time::Instant::now();
+        for _ in 0..reps {
+            f.factor.solve_in_place(&mut x);
+        }
+        let solve = t.elapsed().as_secs_f64() / reps as f64;
+        let t = std::time::Instant::now();
+        for _ in 0..reps {
+            std::hint::black_box(f.factor.inverse_norm_1_estimate());
+        }
+        let est = t.elapsed().as_secs_f64() / reps as f64;
+        let t = std::time::Instant::now();
+        for _ in 0..reps {
+            std::hint::black_box(det.sample(s, false));
+        }
+        let sample = t.elapsed().as_secs_f64() / reps as f64;
+        println!(
+            "m = {m}: n = {}, nnz(LU) = {}, LU {:.3} ms, solve {:.3} ms, norm estimate {:.3} ms, sample {:.3} ms",
+            det.system().dim(),
+            f.factor.nnz(),
+            lu * 1e3,
+            solve * 1e3,
+            est * 1e3,
+            sample * 1e3
+        );
+    }
 }

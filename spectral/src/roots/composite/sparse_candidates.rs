@@ -54,13 +54,17 @@ pub(crate) fn sweep_shifts(
     let mut y = 0.0;
     let mut shifts = 0;
     let mut failures = 0;
-    // The roots that matter lie right of the line; left of 0 by at most the line's distance
-    // (or 1 on the first round), within the modulus bound there.
+    // The roots that matter lie right of the line, within the modulus bound there (on the
+    // first round, right of 1 left of 0).
     let search = line.unwrap_or(-1.0).min(0.0);
     let top = modulus_bound(det.system(), search);
-    let mut top = if top.is_finite() { top } else { f64::MAX };
-    let mut min_step = 1e-3 * (1.0 + top.min(1e6));
-    while y <= top && shifts < MAX_SHIFTS_PER_ROUND {
+    let top = if top.is_finite() { top } else { f64::MAX };
+    let min_step = 1e-3 * (1.0 + top.min(1e6));
+    // Round 0 is one shift at 0: for lightly damped structures the rightmost roots are the
+    // low modes, and the caller's count tells whether that sufficed. Later rounds sweep the
+    // whole axis up to the bound.
+    let max_shifts = if round == 0 { 1 } else { MAX_SHIFTS_PER_ROUND };
+    while y <= top && shifts < max_shifts {
         shifts += 1;
         let sigma = Complex64::new(0.0, y);
         match eigenvalues_near(det, sigma, &options) {
@@ -79,34 +83,31 @@ pub(crate) fn sweep_shifts(
                 y += min_step;
             }
         }
-        if shifts == 1 && line.is_none() {
-            // Tighten the bound once a first eigenvalue is known.
-            if let Some(a) = eigen.iter().map(|(s, _)| s.re).reduce(f64::max) {
-                let b = modulus_bound(det.system(), a.min(0.0) - 1.0);
-                if b.is_finite() {
-                    top = top.min(b);
-                    min_step = 1e-3 * (1.0 + top.min(1e6));
-                }
-            }
-        }
     }
     stats.krylov_shifts += shifts as u64;
-    // Only the eigenvalues near the top matter for the rightmost root.
-    let a_max = eigen
-        .iter()
-        .map(|(s, _)| s.re)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let keep = line.map_or(a_max - 0.5 * (1.0 + a_max.abs()), |c| {
-        c - 0.1 * (1.0 + c.abs())
-    });
+    // Verify from the right; stop once the eigenvalues left are clearly left of the line the
+    // caller will count on (the gap below the verified ones), so that only the few roots that
+    // matter pay for Newton and a disc count.
+    eigen.sort_by(|a, b| b.0.re.total_cmp(&a.0.re));
     let mut roots: Vec<Root> = Vec::new();
-    for (s0, v0) in eigen.into_iter().filter(|(s, _)| s.re >= keep) {
+    let mut keep = f64::NEG_INFINITY;
+    for (s0, v0) in eigen {
+        if s0.re < keep {
+            break;
+        }
+        if roots
+            .iter()
+            .any(|q| (q.value - fold(s0)).norm() <= q.error + 1e-6 * (1.0 + q.value.norm()))
+        {
+            continue; // the conjugate, or the same root from two shifts
+        }
         if let Some(r) = polish_and_verify(det, s0, &v0, stats) {
             if !roots
                 .iter()
                 .any(|q| (q.value - r.value).norm() <= q.error + r.error)
             {
                 roots.push(r);
+                keep = stop_line(&roots, line);
             }
         }
     }
@@ -129,6 +130,32 @@ pub(crate) fn sweep_shifts(
     }
 }
 
+/// Left of this, eigenvalues need no verification: the line the caller will count on
+/// ([`crate::roots::rightmost`]: `c = lo - min(0.1 (1 + |a|), (lo - next) / 2)`, `lo` the
+/// largest `re - error`, `next` the largest `re + error` below it), less a margin for the
+/// collocation's error. The eigenvalues are verified from the right, so the first two roots
+/// verified fix `c`.
+fn stop_line(roots: &[Root], _line: Option<f64>) -> f64 {
+    let a = roots
+        .iter()
+        .map(|r| r.value.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let lo = roots
+        .iter()
+        .map(|r| r.value.re - r.error)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let next = roots
+        .iter()
+        .map(|r| r.value.re + r.error)
+        .filter(|&hi| hi < lo)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut delta = 0.1 * (1.0 + a.abs());
+    if next.is_finite() {
+        delta = delta.min(0.5 * (lo - next));
+    }
+    lo - delta - 1e-6 * (1.0 + a.abs())
+}
+
 fn fold(s: Complex64) -> Complex64 {
     if s.im < 0.0 {
         s.conj()
@@ -149,7 +176,9 @@ pub(crate) fn polish_and_verify(
     let mut v: Vec<Complex64> = if v0.len() == n && v0.iter().any(|z| z.norm() > 0.0) {
         v0.to_vec()
     } else {
-        (0..n).map(|i| Complex64::new(1.0, 0.1 * i as f64)).collect()
+        (0..n)
+            .map(|i| Complex64::new(1.0, 0.1 * i as f64))
+            .collect()
     };
     let u_norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
     let u: Vec<Complex64> = v.iter().map(|z| z / u_norm).collect();
@@ -212,8 +241,25 @@ pub(crate) fn polish_and_verify(
             break;
         }
     }
+    let mut error = match verified {
+        Some(r) => r,
+        None => {
+            stats.evaluations += evaluations;
+            return None;
+        }
+    };
+    let mut s = s;
+    // A real root found with a tiny imaginary part: with real coefficients the disc centred
+    // on the real axis, radius `error + |Im s|`, holds the conjugate too; a count of 1 there
+    // proves the root is real (roots off the axis come in pairs).
+    if s.im != 0.0 && s.im <= 10.0 * error {
+        let axis = Complex64::new(s.re, 0.0);
+        if count_in_disc(det, axis, error + s.im, 32, 10.0, &mut evaluations) == Some(1) {
+            error += s.im;
+            s = axis;
+        }
+    }
     stats.evaluations += evaluations;
-    let error = verified?;
     let residual = det.eval(s).norm();
     Some(Root {
         value: s,
