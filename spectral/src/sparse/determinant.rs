@@ -119,11 +119,7 @@ impl SparseDeterminant {
         if f.log_det.is_zero() {
             return (Complex64::new(0.0, 0.0), floor);
         }
-        let inverse_norm = f
-            .factor
-            .clone()
-            .with_estimate_iterations(1)
-            .inverse_norm_1_estimate();
+        let inverse_norm = f.factor.inverse_norm_1_estimate_with(1);
         let scale = f.norm_inf * inverse_norm;
         if !scale.is_finite() || scale <= 0.0 {
             return (Complex64::new(0.0, 0.0), floor);

@@ -74,8 +74,6 @@ pub struct SparseLuFactor {
     growth: f64,
     /// A zero pivot stopped the factorisation: no solves.
     singular: bool,
-    /// Hager iterations of [`SparseLuFactor::inverse_norm_1_estimate`].
-    estimate_iterations: usize,
 }
 
 /// The sign of a permutation, from its cycles.
@@ -257,7 +255,6 @@ impl SparseLuSymbolic {
             singular: singular || log_det.is_zero(),
             log_det,
             growth,
-            estimate_iterations: 5,
         })
     }
 }
@@ -266,14 +263,6 @@ impl SparseLuFactor {
     /// `ln |det M|` and its phase.
     pub fn log_det(&self) -> LogDet {
         self.log_det
-    }
-
-    /// At most `iterations` Hager steps in [`Self::inverse_norm_1_estimate`] (default 5; each
-    /// is two solves; one step and Higham's extra vector give a lower bound within a small
-    /// factor for most matrices at a third of the cost).
-    pub fn with_estimate_iterations(mut self, iterations: usize) -> Self {
-        self.estimate_iterations = iterations.max(1);
-        self
     }
 
     /// The observed growth factor `max |U| / max |M|` (at least 1).
@@ -339,6 +328,13 @@ impl SparseLuFactor {
     /// An estimate (a lower bound, exact or within a small factor in practice) of
     /// `||M^{-1}||_1` (module docs); `+inf` when `M` is singular.
     pub fn inverse_norm_1_estimate(&self) -> f64 {
+        self.inverse_norm_1_estimate_with(5)
+    }
+
+    /// As [`Self::inverse_norm_1_estimate`] with at most `iterations` Hager steps (each two
+    /// solves; one step and Higham's extra vector give a lower bound within a small factor for
+    /// most matrices, at a third of the cost).
+    pub fn inverse_norm_1_estimate_with(&self, iterations: usize) -> f64 {
         if self.singular {
             return f64::INFINITY;
         }
@@ -346,7 +342,7 @@ impl SparseLuFactor {
         let mut x = vec![Complex64::new(1.0 / n as f64, 0.0); n];
         let mut estimate = 0.0;
         let mut last_j = usize::MAX;
-        for _ in 0..self.estimate_iterations {
+        for _ in 0..iterations.max(1) {
             if !self.solve_in_place(&mut x) {
                 return f64::INFINITY;
             }
