@@ -33,7 +33,7 @@ pub struct Problem {
 enum Function {
     QuasiPolynomial(QuasiPolynomial),
     Determinant(Determinant),
-    Sparse(SparseDeterminant),
+    Sparse(Box<SparseDeterminant>),
 }
 
 /// Largest companion system built for a quasi-polynomial problem, in matrix entries summed
@@ -122,7 +122,7 @@ impl Problem {
     /// [`SpectralError::SparseLu`] when the fill-reducing ordering fails.
     pub fn from_sparse_system(system: SparseDelaySystem) -> Result<Self, SpectralError> {
         Ok(Self {
-            function: Function::Sparse(SparseDeterminant::new(system)?),
+            function: Function::Sparse(Box::new(SparseDeterminant::new(system)?)),
             given_system: None,
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
@@ -132,7 +132,7 @@ impl Problem {
     /// The sparse determinant of a problem built by [`Problem::from_sparse_system`].
     pub fn sparse_determinant(&self) -> Option<&SparseDeterminant> {
         match &self.function {
-            Function::Sparse(d) => Some(d),
+            Function::Sparse(d) => Some(d.as_ref()),
             _ => None,
         }
     }
@@ -142,7 +142,7 @@ impl Problem {
         match &self.function {
             Function::QuasiPolynomial(q) => q,
             Function::Determinant(d) => d,
-            Function::Sparse(d) => d,
+            Function::Sparse(d) => d.as_ref(),
         }
     }
 

@@ -153,7 +153,7 @@ impl SparseDeterminant {
         let mut radius = 0.25 / (1.0 + self.span);
         let mut previous: Option<Vec<Complex64>> = None;
         for attempt in 0..12 {
-            let samples = 16 * (order + 2) << attempt.min(4);
+            let samples = (16 * (order + 2)) << attempt.min(4);
             let logs: Vec<(Complex64, LogDet)> = (0..samples)
                 .filter_map(|j| {
                     let w = Complex64::from_polar(1.0, 2.0 * PI * j as f64 / samples as f64);
