@@ -84,7 +84,7 @@ fn expansion_rounding_floor(q: &QuasiPolynomial, s: Complex64) -> f64 {
     }
 }
 
-/// The bound `R(c)` of [`crate::roots::rightmost`]'s module docs from the coefficients.
+/// The bound `R(c)` of [`crate::roots::rightmost()`]'s module docs from the coefficients.
 fn cauchy_bound(q: &QuasiPolynomial, c: f64) -> f64 {
     let n = q.degree();
     let lead = q.coefficients()[0].get(n).copied().unwrap_or(0.0).abs();

@@ -114,7 +114,7 @@ impl Problem {
 
     /// A problem given by a large sparse system: its characteristic function is
     /// [`SparseDeterminant`] (`det M(s)` by sparse LU, scaled so that it never overflows), and
-    /// [`crate::roots::rightmost`] takes its candidates from the shift-and-invert Arnoldi
+    /// [`crate::roots::rightmost()`] takes its candidates from the shift-and-invert Arnoldi
     /// method on the collocation instead of a dense eigenproblem. [`Problem::system`] is
     /// `None` (no dense matrices are formed).
     ///

@@ -22,7 +22,7 @@
 //! on a circle around `s` of `h / e^{L}` (`L` the largest `ln|h|` on the circle, so nothing
 //! overflows), with as many samples as needed for two resolutions to agree; they are returned
 //! divided by the same `e^{L}`, so every ratio of derivatives at `s` is exact. That costs tens
-//! of factorisations; the sparse rightmost root ([`crate::roots::rightmost`]) therefore polishes
+//! of factorisations; the sparse rightmost root ([`crate::roots::rightmost()`]) therefore polishes
 //! its candidates by Newton's method on `M(s) v = 0` and verifies them by the argument
 //! principle on a small disc, without derivatives.
 

@@ -28,7 +28,7 @@
 //! `s = sigma + 1 / theta` of the collocation, the nearest ones to `sigma` first (Saad,
 //! *Numerical Methods for Large Eigenvalue Problems*, 2nd ed., SIAM 2011, ch. 6-7). The
 //! first block of the Ritz vector is the eigenvector `v` of `M(s)`, which starts Newton's
-//! method on `M(s) v = 0` ([`crate::roots::rightmost`]). These are candidates, not results:
+//! method on `M(s) v = 0` ([`crate::roots::rightmost()`]). These are candidates, not results:
 //! each is polished and verified on `det M(s)` before it counts.
 
 use nalgebra::DMatrix;

@@ -4,7 +4,7 @@
 //!    on the collocation ([`crate::sparse::krylov`]) gives the eigenvalues nearest `sigma`;
 //!    the distance `rho` of the farthest one accepted is the radius it covers, and the next
 //!    shift is `i (y + rho)`, until `y` passes the bound on the moduli of the roots right of
-//!    the search line ([`crate::sparse::perron`]). Each round (a call of [`sweep_shifts`])
+//!    the search line ([`crate::sparse::perron`]). Each round (a call of `sweep_shifts`)
 //!    doubles the collocation's nodes and the Krylov dimension.
 //! 2. *Newton's method on `M(s) v = 0`* from each eigenvalue right of the search line, with
 //!    its eigenvector (nonlinear inverse iteration, Ruhe, *Algorithms for the nonlinear
@@ -16,7 +16,7 @@
 //!    radius, which is the reported error bound. No derivatives of `det M` are needed.
 //!
 //! Whether these candidates are all the roots right of the counted line is decided by the
-//! caller's count on the bounding rectangle ([`crate::roots::rightmost`]), not here.
+//! caller's count on the bounding rectangle ([`crate::roots::rightmost()`]), not here.
 
 use num_complex::Complex64;
 
@@ -131,7 +131,7 @@ pub(crate) fn sweep_shifts(
 }
 
 /// Left of this, eigenvalues need no verification: the line the caller will count on
-/// ([`crate::roots::rightmost`]: `c = lo - min(0.1 (1 + |a|), (lo - next) / 2)`, `lo` the
+/// ([`crate::roots::rightmost()`]: `c = lo - min(0.1 (1 + |a|), (lo - next) / 2)`, `lo` the
 /// largest `re - error`, `next` the largest `re + error` below it), less a margin for the
 /// collocation's error. The eigenvalues are verified from the right, so the first two roots
 /// verified fix `c`.
