@@ -110,7 +110,7 @@ fn scaled_samples_have_the_phase_of_the_dense_determinant() {
 #[test]
 #[ignore]
 fn large_chains() {
-    for m in [32usize, 128, 512, 2048] {
+    for m in [8usize, 32, 128, 512, 2048] {
         let sys = damped_chain(m, 100.0, 0.2, 0.002, 0.5, 0.05);
         let t = std::time::Instant::now();
         let r = rightmost(
@@ -119,7 +119,8 @@ fn large_chains() {
         )
         .unwrap();
         println!(
-            "m = {m}: {:.3} s, certified {}, abscissa {:e} +- {:.1e}, count {:?}, shifts {}, evals {}, notes {:?}",
+            "m = {m} (n = {}): {:.3} s, certified {}, abscissa {:e} +- {:.1e}, count {:?}, shifts {}, evals {}, notes {:?}",
+            2 * m,
             t.elapsed().as_secs_f64(),
             r.certified,
             r.abscissa,
