@@ -20,6 +20,20 @@
 //! assert!(report.passed());
 //! println!("{report}");
 //! ```
+//!
+//! Large sparse problems: [`torsional_chain`] (a chain of inertias carrying the extended
+//! delayed resonator, any size), [`passive_chain`] with its closed-form spectrum
+//! ([`passive_chain_roots`]), and [`planted_sparse_system`] (random sparse systems whose
+//! rightmost pair is known by the Lambert W function).
+
+mod chain;
+mod planted;
+
+pub use chain::{
+    passive_chain, passive_chain_eigenvalues, passive_chain_roots, torsional_chain,
+    ChainParameters,
+};
+pub use planted::{planted_sparse_system, SplitMix64, PLANTED_DELAYS, PLANTED_MARGIN};
 
 use std::fmt;
 
