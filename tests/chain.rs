@@ -60,7 +60,11 @@ fn a_chain_of_one_inertia_is_the_coupled_system() {
                     (x - y).abs() <= 1e-15 * y.abs().max(1.0),
                     "omega {omega}: A0[{i}][{j}] {x} vs {y}"
                 );
-                assert_eq!(chain.delayed()[0].matrix[(i, j)], a1[(i, j)], "A1[{i}][{j}]");
+                assert_eq!(
+                    chain.delayed()[0].matrix[(i, j)],
+                    a1[(i, j)],
+                    "A1[{i}][{j}]"
+                );
             }
         }
     }

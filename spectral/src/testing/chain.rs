@@ -221,13 +221,9 @@ pub fn torsional_chain(m: usize, p: &ChainParameters) -> SparseDelaySystem {
     ];
     e.extend(chain_entries(m, p.j, p.k, p.c(), 2));
     let a0 = SparseMatrix::from_triplets("a0", n, n, &e).expect("finite parameters");
-    let a1 = SparseMatrix::from_triplets(
-        "a1",
-        n,
-        n,
-        &[(1, 1, p.g_v / p.j_a), (3, 1, -p.g_v / p.j)],
-    )
-    .expect("finite parameters");
+    let a1 =
+        SparseMatrix::from_triplets("a1", n, n, &[(1, 1, p.g_v / p.j_a), (3, 1, -p.g_v / p.j)])
+            .expect("finite parameters");
     SparseDelaySystem::new(
         a0,
         vec![SparseDelayedTerm {
@@ -292,7 +288,10 @@ mod tests {
             let closed = passive_chain_roots(m, J, K, BETA);
             assert_eq!(ev.len(), closed.len());
             for (a, b) in ev.iter().zip(&closed) {
-                assert!((a - b).norm() < 1e-9 * (1.0 + b.norm()), "m = {m}: {a} vs {b}");
+                assert!(
+                    (a - b).norm() < 1e-9 * (1.0 + b.norm()),
+                    "m = {m}: {a} vs {b}"
+                );
             }
             if m == 8 {
                 // See `passive_chain_m8_dense_rightmost` (ignored): the dense rightmost fails.
@@ -322,7 +321,11 @@ mod tests {
         let r = crate::rightmost_root(&Problem::from_system(sys)).unwrap();
         assert!(r.certified);
         let s = r.rightmost.unwrap().value;
-        assert!((s - closed[1]).norm() < 1e-10 * (1.0 + s.norm()), "{s} vs {}", closed[1]);
+        assert!(
+            (s - closed[1]).norm() < 1e-10 * (1.0 + s.norm()),
+            "{s} vs {}",
+            closed[1]
+        );
     }
 
     #[test]

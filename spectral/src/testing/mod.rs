@@ -30,8 +30,7 @@ mod chain;
 mod planted;
 
 pub use chain::{
-    passive_chain, passive_chain_eigenvalues, passive_chain_roots, torsional_chain,
-    ChainParameters,
+    passive_chain, passive_chain_eigenvalues, passive_chain_roots, torsional_chain, ChainParameters,
 };
 pub use planted::{planted_sparse_system, SplitMix64, PLANTED_DELAYS, PLANTED_MARGIN};
 

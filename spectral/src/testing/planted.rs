@@ -330,12 +330,20 @@ mod tests {
             }
             let max = per_row.iter().copied().max().unwrap();
             assert!(max <= 16, "seed {seed}: {max} entries in a row of A0");
-            assert!(sys.a0().nnz() <= 8 * n, "seed {seed}: nnz {}", sys.a0().nnz());
+            assert!(
+                sys.a0().nnz() <= 8 * n,
+                "seed {seed}: nnz {}",
+                sys.a0().nnz()
+            );
             // The planted root is a root: M(s*) is singular.
             let m = sys.to_dense().characteristic_matrix(star[0]);
             let sv = m.singular_values();
             let (smin, smax) = (sv.min(), sv.max());
-            assert!(smin < 1e-12 * smax, "seed {seed}: sigma_min / sigma_max = {}", smin / smax);
+            assert!(
+                smin < 1e-12 * smax,
+                "seed {seed}: sigma_min / sigma_max = {}",
+                smin / smax
+            );
         }
     }
 
