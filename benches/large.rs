@@ -6,7 +6,7 @@
 //! - `dense_rightmost/m<m>`: the certified rightmost root through the dense path,
 //!   `Problem::from_system(sys.to_dense())`, for the `m` with `n <= 64`.
 //! - `sparse_rightmost/m<m>`: the certified rightmost root through the sparse path
-//!   ([`sparse_rightmost_case`], filled in when `Problem::from_sparse_system` lands).
+//!   (`sparse_rightmost_case`: timed once for every `m`, sampled by criterion for small ones).
 //! - `simulate_dense/m<m>`: 2 s of the method of steps (DP5, `rtol = 1e-6`, `atol = 1e-8`) from
 //!   rest, forced by `sin(20 t)` N m on the free-end inertia, with the dense right-hand side
 //!   (`n^2` multiply-adds per evaluation), for `n <= 258`; the sparse right-hand side is for
@@ -29,6 +29,10 @@ use spectral::SparseDelaySystem;
 use torsional_dr::simulation::{simulate, Forcing, LinearDde};
 
 const SIZES: [usize; 6] = [2, 8, 32, 128, 512, 2048];
+/// The sparse certified rightmost runs (once, printed) up to this `m`; criterion samples it up to
+/// the next.
+const SPARSE_ROOTS_MAX_M: usize = 2048;
+const SPARSE_ROOTS_SAMPLED_MAX_M: usize = 32;
 /// The dense certified rightmost runs for `n = 2 m + 2` up to this.
 const DENSE_ROOTS_MAX_DIM: usize = 64;
 /// The dense simulation runs for `n` up to this (`m = 128`).
@@ -63,20 +67,31 @@ fn forced(sys: &SparseDelaySystem) -> LinearDde {
     .expect("a valid forcing")
 }
 
-/// THE LEAD FILLS THIS IN AT MERGE: the certified rightmost root through the sparse path.
-///
-/// Intended body, once `Problem::from_sparse_system` and the sparse rightmost land:
-/// ```text
-/// let problem = Problem::from_sparse_system(sys.clone());
-/// let r = spectral::rightmost_root(&problem).unwrap();
-/// println!("m = {m}: sparse rightmost {:?}, certified {}", r.rightmost.map(|x| x.value), r.certified);
-/// g.bench_function(format!("sparse_rightmost/m{m}"), |b| {
-///     b.iter(|| spectral::rightmost_root(black_box(&problem)).unwrap())
-/// });
-/// ```
-/// Until then it registers nothing.
+/// The certified rightmost root through the sparse path (`Problem::from_sparse_system`): one
+/// timed run printed for every `m` up to `SPARSE_ROOTS_MAX_M`, criterion samples for small `m`.
 fn sparse_rightmost_case(g: &mut BenchmarkGroup<'_, WallTime>, m: usize, sys: &SparseDelaySystem) {
-    let _ = (g, m, sys);
+    if m > SPARSE_ROOTS_MAX_M {
+        return;
+    }
+    let problem = Problem::from_sparse_system(sys.clone()).expect("a sparse problem");
+    let start = std::time::Instant::now();
+    let r = spectral::rightmost_root(&problem).expect("the sparse rightmost");
+    println!(
+        "  sparse rightmost {:?} +- {:.1e}, certified {}, stable {:?}, {} evaluations, {} shifts, \
+         {:.3} s (one run)",
+        r.rightmost.as_ref().map(|x| x.value),
+        r.abscissa_error,
+        r.certified,
+        r.stable,
+        r.stats.evaluations,
+        r.stats.krylov_shifts,
+        start.elapsed().as_secs_f64()
+    );
+    if m <= SPARSE_ROOTS_SAMPLED_MAX_M {
+        g.bench_function(format!("sparse_rightmost/m{m}"), |b| {
+            b.iter(|| spectral::rightmost_root(black_box(&problem)).unwrap())
+        });
+    }
 }
 
 fn bench(c: &mut Criterion) {

@@ -539,7 +539,8 @@ pub const MAX_SPARSE_DIM: usize = crate::matrix_market::MAX_DIM;
 ///
 /// Up to [`MAX_DENSE_FROM_SPARSE`] states the system is converted to dense matrices and
 /// treated as a dense file is (the exact expansion of `det M(s)` within its budget, else
-/// `det M(s)` by LU). Above, the problem stays sparse:
+/// `det M(s)` by LU); a system with a delay and more states than the exact expansion takes
+/// (16) stays sparse, as does every system above the limit:
 /// [`spectral::roots::Problem::from_sparse_system`] (`det M(s)` by sparse LU, and the
 /// rightmost root's candidates from shift-and-invert Arnoldi on the collocation).
 ///
@@ -550,7 +551,11 @@ pub fn spectral_problem_of(
     system: &SparseDelaySystem,
     file: &Path,
 ) -> Result<RootProblem, ProblemError> {
-    if system.dim() > MAX_DENSE_FROM_SPARSE {
+    // With a delay, anything beyond the exact expansion's reach is cheaper on the sparse path
+    // (its candidates need a delay: an ODE stays dense up to the limit).
+    let sparse_path = system.dim() > MAX_DENSE_FROM_SPARSE
+        || (system.max_delay() > 0.0 && system.dim() > spectral::linear_system::MAX_EXPANSION_DIM);
+    if sparse_path {
         return RootProblem::from_sparse_system(system.clone()).map_err(|e| {
             ProblemError::Invalid {
                 file: file.to_path_buf(),

@@ -8,8 +8,10 @@
 //! invariant under that: the phase of `h` (the argument principle), `h'/h` (its step control
 //! and Newton's method), `|h| / scale` (residuals) and `|h| / floor` (the test for a point too
 //! close to a root). So a sample is `h = phase(det M) / (||M||_inf ||M^{-1}||_1)`, scale 1,
-//! floor `8 n eps rho (1 + |s| tau_max)` as for the dense determinant (module docs of
-//! [`crate::characteristic`]), `||M^{-1}||_1` by Hager-Higham's estimate ([`super::lu`]).
+//! floor `8 w eps rho (1 + |s| tau_max)` as for the dense determinant (module docs of
+//! [`crate::characteristic`]) with `n` replaced by `w`, the largest column count of the sparse
+//! factors (the number of products summed in an entry of `L U`, Higham 2002 sec. 9.3),
+//! `||M^{-1}||_1` by Hager-Higham's estimate ([`super::lu`]).
 //!
 //! `h'/h = tr(M^{-1} M')` would take `n` solves; a sample instead takes it from a second
 //! factorisation at `s + delta`, `delta = 1e-8 (1 + |s|)`:
@@ -115,7 +117,10 @@ impl SparseDeterminant {
     /// `h(s)` divided by the scale (module docs), and the relative floor.
     fn scaled_value(&self, s: Complex64, f: &Factored) -> (Complex64, f64) {
         let phase_error = 1.0 + s.norm() * self.system.max_delay();
-        let floor = 8.0 * self.system.dim() as f64 * f64::EPSILON * f.factor.growth() * phase_error;
+        // gamma_w of the sparse backward error (`w` the largest column count of the factors,
+        // not `n`: a banded system's entries sum a handful of products).
+        let w = f.factor.max_column_count().min(self.system.dim()) as f64;
+        let floor = 8.0 * w * f64::EPSILON * f.factor.growth() * phase_error;
         if f.log_det.is_zero() {
             return (Complex64::new(0.0, 0.0), floor);
         }
@@ -127,15 +132,11 @@ impl SparseDeterminant {
         (f.log_det.phase / scale, floor)
     }
 
-    /// `d/ds log det M` at `s` from a second factorisation (module docs); `None` when either
-    /// determinant is zero.
-    fn log_derivative(&self, s: Complex64, at_s: &LogDet) -> Option<Complex64> {
-        if at_s.is_zero() {
-            return None;
-        }
-        let delta = 1e-8 * (1.0 + s.norm());
-        let next = self.factor_at(s + delta)?.log_det;
-        if next.is_zero() {
+    /// `d/ds log det M` at `s` from the factorisation at `s + delta` (module docs); `None`
+    /// when either determinant is zero.
+    fn log_derivative(at_s: &LogDet, next: Option<LogDet>, delta: f64) -> Option<Complex64> {
+        let next = next?;
+        if at_s.is_zero() || next.is_zero() {
             return None;
         }
         let d_ln = next.ln_abs - at_s.ln_abs;
@@ -255,7 +256,17 @@ impl Characteristic for SparseDeterminant {
     }
 
     fn sample(&self, s: Complex64, _with_floor: bool) -> Sample {
-        let Some(f) = self.factor_at(s) else {
+        // The two factorisations (and the norm estimate on the first) are independent: on two
+        // cores they run side by side.
+        let delta = 1e-8 * (1.0 + s.norm());
+        let (scaled, next) = rayon::join(
+            || {
+                self.factor_at(s)
+                    .map(|f| (self.scaled_value(s, &f), f.log_det))
+            },
+            || self.factor_at(s + delta).map(|f| f.log_det),
+        );
+        let Some(((h, floor), at_s)) = scaled else {
             let nan = Complex64::new(f64::NAN, f64::NAN);
             return Sample {
                 h: nan,
@@ -264,8 +275,7 @@ impl Characteristic for SparseDeterminant {
                 floor: Some(f64::INFINITY),
             };
         };
-        let (h, floor) = self.scaled_value(s, &f);
-        let dh = match self.log_derivative(s, &f.log_det) {
+        let dh = match Self::log_derivative(&at_s, next, delta) {
             Some(d) => h * d,
             None => Complex64::new(0.0, 0.0),
         };

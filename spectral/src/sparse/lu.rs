@@ -275,6 +275,22 @@ impl SparseLuFactor {
         self.singular
     }
 
+    /// The largest number of stored entries in a column of `L` or of `U`: a bound on the number
+    /// of products summed in any entry of `L U`, which replaces `n` in the backward error
+    /// bound `|E| <= gamma_w |L| |U|` of a sparse factorisation (Higham 2002, sec. 9.3).
+    pub fn max_column_count(&self) -> usize {
+        let l = self.lu.l_factor_unsorted();
+        let u = self.lu.u_factor_unsorted();
+        (0..self.n)
+            .map(|j| {
+                l.row_idx_of_col_raw(j)
+                    .len()
+                    .max(u.row_idx_of_col_raw(j).len())
+            })
+            .max()
+            .unwrap_or(1)
+    }
+
     /// Stored entries of `L` and `U`.
     pub fn nnz(&self) -> usize {
         self.lu.l_factor_unsorted().compute_nnz() + self.lu.u_factor_unsorted().compute_nnz()

@@ -610,7 +610,18 @@ impl MoreCandidates {
             if self.next_nodes <= options.max_nodes {
                 let nodes = self.next_nodes;
                 self.next_nodes *= 2;
-                let eig = generator_eigenvalues(sys, nodes)?;
+                let eig = match generator_eigenvalues(sys, nodes) {
+                    Ok(eig) => eig,
+                    Err(
+                        e @ (SpectralError::MemoryBudget { .. } | SpectralError::Budget { .. }),
+                    ) => {
+                        // Larger collocations will not fit either: on to QPmR.
+                        self.next_nodes = usize::MAX;
+                        notes.push(format!("collocation N = {nodes} skipped: {e}"));
+                        return self.add(problem, options, rect, candidates, stats, notes);
+                    }
+                    Err(e) => return Err(e),
+                };
                 stats.eigenproblem_size = stats.eigenproblem_size.max(sys.dim() * (nodes + 1));
                 let starts: Vec<Complex64> = eig.into_iter().filter(|e| e.im >= -1e-9).collect();
                 let (p, s) = polish_all(q, &starts, &options.newton);
@@ -635,7 +646,14 @@ impl MoreCandidates {
             }
             let top = bound * (1.0 + 1e-6) + 1e-6;
             let region = Region::new(c, top.max(c + 1e-3), 0.0, top.max(1e-3))?;
-            let r = Qpmr::default().find(problem, &region)?;
+            let r = match Qpmr::default().find(problem, &region) {
+                Ok(r) => r,
+                Err(e) if e.is_bad_input() => {
+                    notes.push(format!("qpmr on {region} skipped: {e}"));
+                    return Ok(false);
+                }
+                Err(e) => return Err(e),
+            };
             stats.absorb(&r.stats);
             notes.push(format!(
                 "qpmr on {region}: {} roots, count {}, {}",

@@ -77,10 +77,18 @@ pub(crate) fn sweep_shifts(
                 }
                 y += reach.max(min_step);
             }
-            Err(_) => {
+            Err(crate::error::SpectralError::SparseLu { .. }) => {
                 // The shift is a root to working precision: step past it.
                 failures += 1;
                 y += min_step;
+            }
+            Err(e) => {
+                // Not applicable (no delay) or a failed eigensolver: no candidates from here.
+                return Round {
+                    roots: Vec::new(),
+                    shifts,
+                    note: format!("shift-invert Arnoldi on the collocation: {e}"),
+                };
             }
         }
     }
