@@ -190,6 +190,35 @@ pub(crate) fn check_finite(what: impl FnOnce() -> String, value: f64) -> Result<
     }
 }
 
+/// Checks delayed term `k`: a finite, non-negative delay and an `n x n` matrix of
+/// `rows x cols` (shared by the dense and the sparse systems).
+pub(crate) fn check_delayed_term(
+    k: usize,
+    tau: f64,
+    rows: usize,
+    cols: usize,
+    n: usize,
+) -> Result<(), SpectralError> {
+    check_finite(|| format!("tau of delayed term {k}"), tau)?;
+    if tau < 0.0 {
+        return Err(SpectralError::NegativeDelay {
+            index: k,
+            value: tau,
+        });
+    }
+    if rows != n || cols != n {
+        return Err(SpectralError::DimensionMismatch {
+            what: format!(
+                "size of A_{} (rows and columns must equal those of A0)",
+                k + 1
+            ),
+            expected: n,
+            found: if rows != n { rows } else { cols },
+        });
+    }
+    Ok(())
+}
+
 impl SpectralError {
     /// True when the error is decided by the input alone (invalid data, regions, options or
     /// methods, a problem the method does not apply to, a budget the request exceeds): a

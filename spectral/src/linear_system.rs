@@ -62,27 +62,13 @@ impl LinearDelaySystem {
             check_finite(|| format!("A0[{}][{}]", idx % n, idx / n), v)?;
         }
         for (k, term) in delayed.iter().enumerate() {
-            check_finite(|| format!("tau of delayed term {k}"), term.tau)?;
-            if term.tau < 0.0 {
-                return Err(SpectralError::NegativeDelay {
-                    index: k,
-                    value: term.tau,
-                });
-            }
-            if term.matrix.nrows() != n || term.matrix.ncols() != n {
-                return Err(SpectralError::DimensionMismatch {
-                    what: format!(
-                        "size of A_{} (rows and columns must equal those of A0)",
-                        k + 1
-                    ),
-                    expected: n,
-                    found: if term.matrix.nrows() != n {
-                        term.matrix.nrows()
-                    } else {
-                        term.matrix.ncols()
-                    },
-                });
-            }
+            crate::error::check_delayed_term(
+                k,
+                term.tau,
+                term.matrix.nrows(),
+                term.matrix.ncols(),
+                n,
+            )?;
             for (idx, &v) in term.matrix.iter().enumerate() {
                 check_finite(|| format!("A_{}[{}][{}]", k + 1, idx % n, idx / n), v)?;
             }

@@ -3,7 +3,7 @@
 use num_complex::Complex64;
 
 use super::SparseMatrix;
-use crate::error::{check_finite, SpectralError};
+use crate::error::SpectralError;
 use crate::linear_system::{DelayedTerm, LinearDelaySystem};
 use crate::quasi_polynomial::exp_neg;
 
@@ -47,27 +47,13 @@ impl SparseDelaySystem {
             });
         }
         for (k, term) in delayed.iter().enumerate() {
-            check_finite(|| format!("tau of delayed term {k}"), term.tau)?;
-            if term.tau < 0.0 {
-                return Err(SpectralError::NegativeDelay {
-                    index: k,
-                    value: term.tau,
-                });
-            }
-            if term.matrix.rows() != n || term.matrix.cols() != n {
-                return Err(SpectralError::DimensionMismatch {
-                    what: format!(
-                        "size of A_{} (rows and columns must equal those of A0)",
-                        k + 1
-                    ),
-                    expected: n,
-                    found: if term.matrix.rows() != n {
-                        term.matrix.rows()
-                    } else {
-                        term.matrix.cols()
-                    },
-                });
-            }
+            crate::error::check_delayed_term(
+                k,
+                term.tau,
+                term.matrix.rows(),
+                term.matrix.cols(),
+                n,
+            )?;
         }
         let mut union: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, i, 1.0)).collect();
         union.extend(a0.triplets().map(|(i, j, _)| (i, j, 1.0)));

@@ -178,3 +178,33 @@ fn costs() {
         );
     }
 }
+
+/// The promise on problems whose answers are known by construction: random sparse systems with
+/// a planted rightmost pair (Lambert W blocks under an exact sparse similarity,
+/// `crate::testing::planted_sparse_system`), through the sparse path.
+#[cfg(feature = "testing")]
+#[test]
+fn planted_pairs_are_found_and_certified_on_the_sparse_path() {
+    for (blocks, seed) in [(12usize, 1u64), (20, 2), (30, 3)] {
+        let (sys, planted) = crate::testing::planted_sparse_system(blocks, seed);
+        let r = rightmost(
+            &Problem::from_sparse_system(sys).unwrap(),
+            &RightmostOptions::default(),
+        )
+        .unwrap();
+        assert!(r.certified, "{blocks} blocks, seed {seed}: {:?}", r.notes);
+        assert!(r.stats.krylov_shifts > 0);
+        let top = r.rightmost.unwrap();
+        let p = planted
+            .iter()
+            .copied()
+            .max_by(|a, b| a.re.total_cmp(&b.re))
+            .unwrap();
+        assert!(
+            (top.value - p).norm() <= top.error.max(1e-9),
+            "{blocks} blocks, seed {seed}: {} vs planted {p}",
+            top.value
+        );
+        assert_eq!(r.stable, Some(p.re < 0.0));
+    }
+}
