@@ -102,9 +102,10 @@ impl SparseDeterminant {
     /// Factorises the matrix with `values` on the pattern of `M(s)`.
     pub(crate) fn factor_values(&self, values: &[Complex64]) -> Option<Factored> {
         let factor = self.symbolic.factor(values).ok()?;
+        let pattern = self.system.pattern();
         let mut row_sums = vec![0.0f64; self.system.dim()];
-        for ((i, _, _), v) in self.system.pattern().triplets().zip(values) {
-            row_sums[i] += v.norm();
+        for (&i, v) in pattern.row_idx().iter().zip(values) {
+            row_sums[i] += super::banded::modulus(*v);
         }
         let norm_inf = row_sums.into_iter().fold(0.0, f64::max);
         Some(Factored {
@@ -112,6 +113,13 @@ impl SparseDeterminant {
             factor,
             norm_inf,
         })
+    }
+
+    /// `ln|det M(s)|` and its phase only (no norms).
+    fn log_det_only(&self, s: Complex64) -> Option<LogDet> {
+        let mut values = vec![Complex64::new(0.0, 0.0); self.symbolic.nnz()];
+        self.system.characteristic_values(s, &mut values);
+        self.symbolic.factor(&values).ok().map(|f| f.log_det())
     }
 
     /// `h(s)` divided by the scale (module docs), and the relative floor.
@@ -146,7 +154,7 @@ impl SparseDeterminant {
 
     /// `ln|det M(s)|` and its phase (`None` when the factorisation fails).
     pub fn log_det(&self, s: Complex64) -> Option<LogDet> {
-        self.factor_at(s).map(|f| f.log_det)
+        self.log_det_only(s)
     }
 
     /// `h^{(k)}(s) / e^{L}` for `k <= order` by the Cauchy integral (module docs).
@@ -264,7 +272,7 @@ impl Characteristic for SparseDeterminant {
                 self.factor_at(s)
                     .map(|f| (self.scaled_value(s, &f), f.log_det))
             },
-            || self.factor_at(s + delta).map(|f| f.log_det),
+            || self.log_det_only(s + delta),
         );
         let Some(((h, floor), at_s)) = scaled else {
             let nan = Complex64::new(f64::NAN, f64::NAN);

@@ -7,6 +7,11 @@
 //! underflows `f64`, so it is returned as a [`LogDet`]: `ln |det M|` and the unit phase
 //! `det M / |det M|`, summed and multiplied pivot by pivot.
 //!
+//! When the pattern has a narrow band after a reverse Cuthill-McKee order (a chain of
+//! inertias, a 1-D semi-discretisation), the factorisation is instead the banded LU of
+//! [`super::banded`], with the same log-determinant, solves and error model and no symbolic work
+//! per column; [`SparseLuSymbolic::is_banded`] tells which path a pattern takes.
+//!
 //! Partial pivoting is backward stable in practice: the computed factors are those of
 //! `M + E` with `|E| <= gamma_n |L| |U|` (Higham, *Accuracy and Stability of Numerical
 //! Algorithms*, 2nd ed., SIAM 2002, thm. 9.3); [`SparseLuFactor::growth`] reports the observed
@@ -24,6 +29,9 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par};
 use num_complex::Complex64;
 
+use std::sync::Arc;
+
+use super::banded::{modulus, BandOrder, BandedLu, LogProduct};
 use super::SparseMatrix;
 use crate::error::SpectralError;
 
@@ -59,22 +67,48 @@ pub struct SparseLuSymbolic {
     col_perm: Vec<usize>,
     col_perm_inv: Vec<usize>,
     col_perm_sign: f64,
+    /// The banded path, when the pattern has a narrow band after reordering.
+    band: Option<Arc<Band>>,
+}
+
+/// The band order of a pattern and where each stored entry of the pattern goes in the band.
+#[derive(Debug)]
+struct Band {
+    order: BandOrder,
+    positions: Vec<(usize, usize)>,
 }
 
 /// One numeric factorisation.
 #[derive(Debug, Clone)]
 pub struct SparseLuFactor {
     n: usize,
-    lu: SimplicialLu<usize, Complex64>,
-    row_perm: Vec<usize>,
-    row_perm_inv: Vec<usize>,
-    col_perm: Vec<usize>,
-    col_perm_inv: Vec<usize>,
+    numeric: Numeric,
     log_det: LogDet,
     growth: f64,
     /// A zero pivot stopped the factorisation: no solves.
     singular: bool,
 }
+
+/// The numeric factors of one of the two paths.
+#[derive(Debug, Clone)]
+enum Numeric {
+    /// faer's simplicial LU, `P M Q = L U`.
+    General {
+        lu: SimplicialLu<usize, Complex64>,
+        row_perm: Vec<usize>,
+        row_perm_inv: Vec<usize>,
+        col_perm: Vec<usize>,
+        col_perm_inv: Vec<usize>,
+    },
+    /// The banded LU of the symmetrically permuted matrix ([`super::banded`]).
+    Banded { lu: BandedLu, band: Arc<Band> },
+}
+
+/// Patterns whose band, after reverse Cuthill-McKee, has `kl (kl + ku + 1)` at most this take
+/// the banded path: there a factorisation is a few hundred flops per column, several times
+/// faster than the general sparse LU's symbolic work per column (measured on the torsional
+/// chain, `kl = ku = 3`: docs/performance.md).
+pub const BANDED_MAX_WORK_PER_COLUMN: usize = 256;
 
 /// The sign of a permutation, from its cycles.
 fn permutation_sign(p: &[usize]) -> f64 {
@@ -105,6 +139,20 @@ impl SparseLuSymbolic {
     /// # Errors
     /// [`SpectralError::SparseLu`] when the ordering fails (out of memory).
     pub fn new(pattern: &SparseMatrix) -> Result<Self, SpectralError> {
+        Self::with_band_limit(pattern, BANDED_MAX_WORK_PER_COLUMN)
+    }
+
+    /// As [`Self::new`], with the general sparse LU whatever the band (to compare the paths).
+    ///
+    /// # Errors
+    /// As [`Self::new`].
+    pub fn general(pattern: &SparseMatrix) -> Result<Self, SpectralError> {
+        let mut s = Self::with_band_limit(pattern, 0)?;
+        s.band = None;
+        Ok(s)
+    }
+
+    fn with_band_limit(pattern: &SparseMatrix, limit: usize) -> Result<Self, SpectralError> {
         let n = pattern.rows();
         let col_ptr = pattern.col_ptr().to_vec();
         let row_idx = pattern.row_idx().to_vec();
@@ -130,6 +178,16 @@ impl SparseLuSymbolic {
             })?;
         }
         let col_perm_sign = permutation_sign(&col_perm);
+        let order = BandOrder::reverse_cuthill_mckee(n, &col_ptr, &row_idx);
+        let band = (order.kl * (order.kl + order.ku + 1) <= limit).then(|| {
+            let mut positions = Vec::with_capacity(row_idx.len());
+            for j in 0..n {
+                for &i in &row_idx[col_ptr[j]..col_ptr[j + 1]] {
+                    positions.push((order.inverse[i], order.inverse[j]));
+                }
+            }
+            Arc::new(Band { order, positions })
+        });
         Ok(Self {
             n,
             col_ptr,
@@ -137,7 +195,59 @@ impl SparseLuSymbolic {
             col_perm,
             col_perm_inv,
             col_perm_sign,
+            band,
         })
+    }
+
+    /// True when matrices on this pattern are factorised by the banded LU.
+    pub fn is_banded(&self) -> bool {
+        self.band.is_some()
+    }
+
+    /// The band's sub- and super-diagonals after reordering (reverse Cuthill-McKee).
+    pub fn bandwidths(&self) -> Option<(usize, usize)> {
+        self.band.as_ref().map(|b| (b.order.kl, b.order.ku))
+    }
+
+    /// The banded factorisation (module docs of [`super::banded`]).
+    fn factor_banded(&self, band: &Arc<Band>, values: &[Complex64]) -> SparseLuFactor {
+        let n = self.n;
+        let mut lu = BandedLu::zeros(n, band.order.kl, band.order.ku);
+        let mut max_m: f64 = 0.0;
+        for (&(i, j), v) in band.positions.iter().zip(values) {
+            lu.add(i, j, *v);
+            max_m = max_m.max(v.norm_sqr());
+        }
+        let max_m = max_m.sqrt();
+        let singular = lu.factor().is_some();
+        let log_det = if singular {
+            LogDet {
+                ln_abs: f64::NEG_INFINITY,
+                phase: Complex64::new(1.0, 0.0),
+            }
+        } else {
+            let mut product = LogProduct::new(lu.pivot_sign());
+            for j in 0..n {
+                product.push(lu.u_diagonal(j));
+            }
+            let (ln_abs, phase) = product.finish();
+            LogDet { ln_abs, phase }
+        };
+        let growth = if singular || max_m == 0.0 {
+            1.0
+        } else {
+            (lu.max_u() / max_m).max(1.0)
+        };
+        SparseLuFactor {
+            n,
+            numeric: Numeric::Banded {
+                lu,
+                band: Arc::clone(band),
+            },
+            log_det,
+            growth,
+            singular,
+        }
     }
 
     /// Entries of the pattern.
@@ -155,6 +265,9 @@ impl SparseLuSymbolic {
     pub fn factor(&self, values: &[Complex64]) -> Result<SparseLuFactor, SpectralError> {
         let n = self.n;
         assert_eq!(values.len(), self.row_idx.len(), "values on the pattern");
+        if let Some(band) = &self.band {
+            return Ok(self.factor_banded(band, values));
+        }
         let mut lu = SimplicialLu::<usize, Complex64>::new();
         let mut row_perm = vec![0usize; n];
         let mut row_perm_inv = vec![0usize; n];
@@ -177,7 +290,7 @@ impl SparseLuSymbolic {
             col_perm,
             MemStack::new(&mut mem),
         );
-        let max_m = values.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let max_m = values.iter().map(|z| modulus(*z)).fold(0.0, f64::max);
         let singular = match result {
             Ok(()) => false,
             Err(faer::sparse::linalg::LuError::SymbolicSingular { .. }) => true,
@@ -199,14 +312,13 @@ impl SparseLuSymbolic {
         } else {
             let u = lu.u_factor_unsorted();
             let l = lu.l_factor_unsorted();
-            let mut ln_abs = 0.0;
-            let mut phase = Complex64::new(permutation_sign(&row_perm) * self.col_perm_sign, 0.0);
+            let mut product = LogProduct::new(permutation_sign(&row_perm) * self.col_perm_sign);
             let mut max_u: f64 = 0.0;
             let mut zero = false;
             for j in 0..n {
                 let mut diag = Complex64::new(0.0, 0.0);
                 for (&i, &v) in u.row_idx_of_col_raw(j).iter().zip(u.val_of_col(j)) {
-                    max_u = max_u.max(v.norm());
+                    max_u = max_u.max(v.norm_sqr());
                     if i == j {
                         diag = v;
                     }
@@ -218,16 +330,14 @@ impl SparseLuSymbolic {
                         diag *= v;
                     }
                 }
-                let r = diag.norm();
-                if r == 0.0 {
+                if diag == Complex64::new(0.0, 0.0) {
                     zero = true;
                     break;
                 }
-                ln_abs += r.ln();
-                phase *= diag / r;
-                // Renormalise the phase so its modulus cannot drift over thousands of products.
-                phase /= phase.norm();
+                product.push(diag);
             }
+            let max_u = max_u.sqrt();
+            let (ln_abs, phase) = product.finish();
             if zero {
                 (
                     LogDet {
@@ -247,11 +357,13 @@ impl SparseLuSymbolic {
         };
         Ok(SparseLuFactor {
             n,
-            lu,
-            row_perm,
-            row_perm_inv,
-            col_perm: self.col_perm.clone(),
-            col_perm_inv: self.col_perm_inv.clone(),
+            numeric: Numeric::General {
+                lu,
+                row_perm,
+                row_perm_inv,
+                col_perm: self.col_perm.clone(),
+                col_perm_inv: self.col_perm_inv.clone(),
+            },
             singular: singular || log_det.is_zero(),
             log_det,
             growth,
@@ -279,8 +391,12 @@ impl SparseLuFactor {
     /// of products summed in any entry of `L U`, which replaces `n` in the backward error
     /// bound `|E| <= gamma_w |L| |U|` of a sparse factorisation (Higham 2002, sec. 9.3).
     pub fn max_column_count(&self) -> usize {
-        let l = self.lu.l_factor_unsorted();
-        let u = self.lu.u_factor_unsorted();
+        let lu = match &self.numeric {
+            Numeric::General { lu, .. } => lu,
+            Numeric::Banded { band, .. } => return band.order.kl + band.order.ku + 1,
+        };
+        let l = lu.l_factor_unsorted();
+        let u = lu.u_factor_unsorted();
         (0..self.n)
             .map(|j| {
                 l.row_idx_of_col_raw(j)
@@ -293,7 +409,12 @@ impl SparseLuFactor {
 
     /// Stored entries of `L` and `U`.
     pub fn nnz(&self) -> usize {
-        self.lu.l_factor_unsorted().compute_nnz() + self.lu.u_factor_unsorted().compute_nnz()
+        match &self.numeric {
+            Numeric::General { lu, .. } => {
+                lu.l_factor_unsorted().compute_nnz() + lu.u_factor_unsorted().compute_nnz()
+            }
+            Numeric::Banded { band, .. } => self.n * (2 * band.order.kl + band.order.ku + 1),
+        }
     }
 
     fn solve(&self, rhs: &mut [Complex64], transpose: bool) -> bool {
@@ -301,15 +422,38 @@ impl SparseLuFactor {
             return false;
         }
         let n = self.n;
-        let row_perm = PermRef::new_checked(&self.row_perm, &self.row_perm_inv, n);
-        let col_perm = PermRef::new_checked(&self.col_perm, &self.col_perm_inv, n);
+        let (lu, row_perm, row_perm_inv, col_perm, col_perm_inv) = match &self.numeric {
+            Numeric::General {
+                lu,
+                row_perm,
+                row_perm_inv,
+                col_perm,
+                col_perm_inv,
+            } => (lu, row_perm, row_perm_inv, col_perm, col_perm_inv),
+            Numeric::Banded { lu, band } => {
+                // (P M P^T) (P x) = P b.
+                let perm = &band.order.perm;
+                let mut y: Vec<Complex64> = perm.iter().map(|&old| rhs[old]).collect();
+                if transpose {
+                    lu.solve_transpose(&mut y);
+                } else {
+                    lu.solve(&mut y);
+                }
+                for (new, &old) in perm.iter().enumerate() {
+                    rhs[old] = y[new];
+                }
+                return rhs.iter().all(|z| z.is_finite());
+            }
+        };
+        let row_perm = PermRef::new_checked(row_perm, row_perm_inv, n);
+        let col_perm = PermRef::new_checked(col_perm, col_perm_inv, n);
         let scratch = simplicial::solve_in_place_scratch::<usize, Complex64>(n, 1, Par::Seq);
         let Ok(mut mem) = MemBuffer::try_new(scratch) else {
             return false;
         };
         let x = MatMut::from_column_major_slice_mut(rhs, n, 1);
         if transpose {
-            self.lu.solve_transpose_in_place_with_conj(
+            lu.solve_transpose_in_place_with_conj(
                 row_perm,
                 col_perm,
                 Conj::No,
@@ -318,7 +462,7 @@ impl SparseLuFactor {
                 MemStack::new(&mut mem),
             );
         } else {
-            self.lu.solve_in_place_with_conj(
+            lu.solve_in_place_with_conj(
                 row_perm,
                 col_perm,
                 Conj::No,
@@ -362,7 +506,7 @@ impl SparseLuFactor {
             if !self.solve_in_place(&mut x) {
                 return f64::INFINITY;
             }
-            let norm: f64 = x.iter().map(|z| z.norm()).sum();
+            let norm: f64 = x.iter().map(|z| modulus(*z)).sum();
             if norm <= estimate {
                 break;
             }
@@ -372,7 +516,7 @@ impl SparseLuFactor {
             let mut z: Vec<Complex64> = x
                 .iter()
                 .map(|v| {
-                    let r = v.norm();
+                    let r = modulus(*v);
                     if r > 0.0 {
                         (v / r).conj()
                     } else {
@@ -385,7 +529,7 @@ impl SparseLuFactor {
             }
             let (j, zmax) = z
                 .iter()
-                .map(|v| v.norm())
+                .map(|v| modulus(*v))
                 .enumerate()
                 .fold((0, 0.0), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
             let re_zx: f64 = z
@@ -410,7 +554,7 @@ impl SparseLuFactor {
             })
             .collect();
         if self.solve_in_place(&mut alt) {
-            let alt_norm = 2.0 * alt.iter().map(|z| z.norm()).sum::<f64>() / (3.0 * n as f64);
+            let alt_norm = 2.0 * alt.iter().map(|z| modulus(*z)).sum::<f64>() / (3.0 * n as f64);
             estimate = estimate.max(alt_norm);
         }
         estimate
@@ -504,5 +648,74 @@ mod tests {
         let zero = SparseLuSymbolic::new(&p).unwrap().factor(&z).unwrap();
         assert!(zero.log_det().is_zero() && zero.is_singular());
         assert!(!zero.solve_in_place(&mut z));
+    }
+
+    /// A scrambled banded pattern takes the banded path; its log-determinant, solves and norm
+    /// estimate equal those of the general sparse LU and of nalgebra's dense LU.
+    #[test]
+    fn banded_path_matches_general_and_dense() {
+        let mut seed = 11u64;
+        for n in [3usize, 12, 60] {
+            // A pentadiagonal pattern under a scrambling of the states.
+            let scramble: Vec<usize> = (0..n).map(|i| (i * 7 + 3) % n).collect();
+            let scramble = if n % 7 == 0 {
+                (0..n).collect()
+            } else {
+                scramble
+            };
+            let mut t = Vec::new();
+            for i in 0..n {
+                for j in i.saturating_sub(2)..(i + 3).min(n) {
+                    t.push((scramble[i], scramble[j], 1.0));
+                }
+            }
+            let p = SparseMatrix::from_triplets("p", n, n, &t).unwrap();
+            let v: Vec<Complex64> = (0..p.nnz())
+                .map(|_| Complex64::new(rng(&mut seed) - 0.5, rng(&mut seed) - 0.5))
+                .collect();
+            let banded = SparseLuSymbolic::new(&p).unwrap();
+            assert!(banded.is_banded(), "n = {n}");
+            let (kl, ku) = banded.bandwidths().unwrap();
+            assert!(kl <= 4 && ku <= 4, "n = {n}: band {kl}, {ku}");
+            let general = SparseLuSymbolic::general(&p).unwrap();
+            assert!(!general.is_banded());
+            let fb = banded.factor(&v).unwrap();
+            let fg = general.factor(&v).unwrap();
+            let m = dense(&p, &v);
+            let det = m.clone().lu().determinant();
+            for f in [&fb, &fg] {
+                let ld = f.log_det();
+                assert!((ld.ln_abs - det.norm().ln()).abs() < 1e-10, "n = {n}");
+                assert!((ld.phase - det / det.norm()).norm() < 1e-10, "n = {n}");
+            }
+            let b: Vec<Complex64> = (0..n).map(|i| Complex64::new(1.0, i as f64)).collect();
+            for transpose in [false, true] {
+                let mut x = b.clone();
+                let mut y = b.clone();
+                if transpose {
+                    assert!(fb.solve_transpose_in_place(&mut x));
+                    assert!(fg.solve_transpose_in_place(&mut y));
+                } else {
+                    assert!(fb.solve_in_place(&mut x));
+                    assert!(fg.solve_in_place(&mut y));
+                }
+                let a = if transpose { m.transpose() } else { m.clone() };
+                let r = a * nalgebra::DVector::from_vec(x) - nalgebra::DVector::from_vec(b.clone());
+                assert!(
+                    r.norm() < 1e-9 * (1.0 + n as f64),
+                    "n = {n}, transpose {transpose}"
+                );
+            }
+            let (eb, eg) = (fb.inverse_norm_1_estimate(), fg.inverse_norm_1_estimate());
+            assert!((eb - eg).abs() <= 1e-8 * eg, "n = {n}: {eb} vs {eg}");
+            assert!(fb.max_column_count() <= kl + ku + 1);
+        }
+        // A zero matrix on a banded pattern is singular on the banded path too.
+        let p = SparseMatrix::identity(50);
+        let f = SparseLuSymbolic::new(&p)
+            .unwrap()
+            .factor(&vec![Complex64::new(0.0, 0.0); 50])
+            .unwrap();
+        assert!(f.is_singular() && f.log_det().is_zero());
     }
 }

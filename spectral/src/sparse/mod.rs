@@ -16,6 +16,7 @@
 //! scaled log-determinant ([`lu`]), the shift-and-invert Arnoldi method on the collocation
 //! ([`krylov`]) and the bound on the roots' moduli ([`perron`]) are in the submodules.
 
+mod banded;
 mod determinant;
 pub mod krylov;
 pub mod lu;

@@ -138,44 +138,54 @@ fn large_chains() {
 #[test]
 #[ignore]
 fn costs() {
+    use crate::sparse::lu::SparseLuSymbolic;
     use crate::Characteristic;
     for m in [512usize, 2048] {
         let sys = chain(m, 100.0, 0.002, 0.5, 0.05);
-        let det = SparseDeterminant::new(sys).unwrap();
+        let det = SparseDeterminant::new(sys.clone()).unwrap();
         let s = Complex64::new(-0.01, 3.0);
         let reps = 200;
-        let t = std::time::Instant::now();
-        let mut f = None;
-        for _ in 0..reps {
-            f = det.factor_at(s);
+        let mut values = vec![Complex64::new(0.0, 0.0); sys.pattern().nnz()];
+        sys.characteristic_values(s, &mut values);
+        for (name, symbolic) in [
+            ("auto", SparseLuSymbolic::new(sys.pattern()).unwrap()),
+            ("general", SparseLuSymbolic::general(sys.pattern()).unwrap()),
+        ] {
+            let t = std::time::Instant::now();
+            let mut f = None;
+            for _ in 0..reps {
+                f = Some(symbolic.factor(&values).unwrap());
+            }
+            let lu = t.elapsed().as_secs_f64() / reps as f64;
+            let f = f.unwrap();
+            let mut x = vec![Complex64::new(1.0, 0.0); sys.dim()];
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                f.solve_in_place(&mut x);
+            }
+            let solve = t.elapsed().as_secs_f64() / reps as f64;
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                std::hint::black_box(f.inverse_norm_1_estimate_with(1));
+            }
+            let est = t.elapsed().as_secs_f64() / reps as f64;
+            println!(
+                "m = {m} ({name}, band {:?}): n = {}, nnz(LU) = {}, LU {:.3} ms, solve {:.3} ms, \
+                 norm estimate {:.3} ms",
+                symbolic.bandwidths(),
+                sys.dim(),
+                f.nnz(),
+                lu * 1e3,
+                solve * 1e3,
+                est * 1e3,
+            );
         }
-        let lu = t.elapsed().as_secs_f64() / reps as f64;
-        let f = f.unwrap();
-        let mut x = vec![Complex64::new(1.0, 0.0); det.system().dim()];
-        let t = std::time::Instant::now();
-        for _ in 0..reps {
-            f.factor.solve_in_place(&mut x);
-        }
-        let solve = t.elapsed().as_secs_f64() / reps as f64;
-        let t = std::time::Instant::now();
-        for _ in 0..reps {
-            std::hint::black_box(f.factor.inverse_norm_1_estimate());
-        }
-        let est = t.elapsed().as_secs_f64() / reps as f64;
         let t = std::time::Instant::now();
         for _ in 0..reps {
             std::hint::black_box(det.sample(s, false));
         }
         let sample = t.elapsed().as_secs_f64() / reps as f64;
-        println!(
-            "m = {m}: n = {}, nnz(LU) = {}, LU {:.3} ms, solve {:.3} ms, norm estimate {:.3} ms, sample {:.3} ms",
-            det.system().dim(),
-            f.factor.nnz(),
-            lu * 1e3,
-            solve * 1e3,
-            est * 1e3,
-            sample * 1e3
-        );
+        println!("m = {m}: sample {:.3} ms", sample * 1e3);
     }
 }
 

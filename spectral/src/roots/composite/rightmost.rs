@@ -54,6 +54,7 @@ use crate::roots::finder::RootFinder;
 use crate::roots::finders::qpmr::Qpmr;
 use crate::roots::kernels::argument::{count_roots_symmetric, ArgumentOptions};
 use crate::roots::kernels::certify::dedup_roots;
+use crate::roots::kernels::detrend::Detrended;
 use crate::roots::kernels::newton::{polish_all, NewtonOptions};
 use crate::roots::problem::Problem;
 use crate::roots::vocabulary::{Region, Root, Stats};
@@ -402,8 +403,35 @@ pub fn rightmost_with_guesses(
             im_min: 0.0,
             im_max: top,
         };
+        // Large sparse systems: count h e^{-phi} instead of h (same zeros, same count; phi'
+        // fitted to h'/h on the contour, so the sampled phase turns a few times instead of
+        // about n/2 times: kernels::detrend).
+        let detrended = if problem.sparse_determinant().is_some() {
+            let degree = detrend_degree(q.degree());
+            let (d, evaluations) = Detrended::fit(
+                q,
+                rect.re_min,
+                rect.re_max,
+                rect.im_max,
+                degree,
+                2 * degree + 16,
+            );
+            stats.evaluations += evaluations;
+            if d.is_some() {
+                notes.push(format!(
+                    "argument principle on h e^(-phi), phi' the degree-{degree} fit of h'/h on the contour ({evaluations} samples)"
+                ));
+            }
+            d
+        } else {
+            None
+        };
+        let counted: &dyn crate::characteristic::Characteristic = match &detrended {
+            Some(d) => d,
+            None => q,
+        };
         let (count, counted_region) = match count_roots_symmetric(
-            q,
+            counted,
             rect.re_min,
             rect.re_max,
             rect.im_max,
@@ -529,6 +557,13 @@ fn abscissa_interval(inside: &[Root], top: Root) -> (f64, f64) {
         .fold(top.value.re - top.error, f64::max);
     let a = top.value.re;
     (a, (hi - a).max(a - lo).max(0.0))
+}
+
+/// Degree of the detrending polynomial for `n` states: its fit costs `6 degree + 48`
+/// samples, a small fraction of the `~6 n` a count of `h` itself takes (measured on the
+/// torsional chains: docs/performance.md); 32 suffices up to thousands of states.
+fn detrend_degree(n: usize) -> usize {
+    (n / 16).clamp(2, 32)
 }
 
 /// The counted line `c` (module docs, step 2): left of the rightmost candidate by more than

@@ -7,5 +7,6 @@
 
 pub mod argument;
 pub mod certify;
+pub mod detrend;
 pub mod newton;
 pub mod verify;
