@@ -32,6 +32,7 @@ pub mod harmonic;
 pub mod matrix_market;
 pub mod nonlinear;
 pub mod params;
+pub mod png;
 pub mod problem;
 pub mod reference;
 pub mod simulation;

@@ -132,7 +132,7 @@ pub(crate) fn draw(c: &Chart, out: &Path) -> Result<(), CliError> {
     let result = if out.extension().and_then(|e| e.to_str()) == Some("svg") {
         render(c, SVGBackend::new(out, size).into_drawing_area())
     } else {
-        render(c, BitMapBackend::new(out, size).into_drawing_area())
+        crate::png::render_png(out, size, |root| render(c, root), |m| m)
     };
     result.map_err(|m| CliError::failure(format!("--plot {}: {m}", out.display())))
 }

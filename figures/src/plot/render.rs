@@ -76,9 +76,15 @@ impl Figure {
         })?;
         let png = dir.join(format!("{}.png", self.name));
         write_atomically(&png, |tmp| {
-            let root = BitMapBackend::new(tmp, self.size).into_drawing_area();
-            self.draw(&root)?;
-            root.present().map_err(render_error)
+            torsional_dr::png::render_png(
+                tmp,
+                self.size,
+                |root| {
+                    self.draw(&root)?;
+                    root.present().map_err(render_error)
+                },
+                FigureError::Render,
+            )
         })?;
         let csv = dir.join(format!("{}.csv", self.name));
         write_atomically(&csv, |tmp| {

@@ -1,6 +1,6 @@
 //! Every integrator of the registry on every problem of the public gallery
 //! (`integrators::testing`), at the harness's accuracy settings: the cost of reaching the
-//! gallery's error bounds. `cargo bench -p dde-integrators --bench gallery`.
+//! gallery's error bounds. `cargo bench --bench integrator_gallery`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use integrators::testing::gallery;
