@@ -160,8 +160,11 @@ fn windows_respect_the_budget_and_report_uncertified_honestly() {
     for root in &r.roots {
         assert!(q.eval(root.value).norm() <= 1e-9 * q.eval_scale(root.value));
     }
-    // 8 complex eigenproblems of dimension 632: 3.5-4 s in release.
-    assert!(elapsed < 30.0, "windows took {elapsed} s");
+    // 8 complex eigenproblems of dimension 632: 3.5-4 s in release, 33 s in the test profile
+    // on a slow day of the 2-core machine with the binary's other tests beside it (2026-12-18).
+    // The bound catches a blow-up (the doubling retry running away), not a few seconds.
+    let budget = if cfg!(debug_assertions) { 90.0 } else { 30.0 };
+    assert!(elapsed < budget, "windows took {elapsed} s");
 }
 
 #[test]

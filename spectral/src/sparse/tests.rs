@@ -195,7 +195,9 @@ fn costs() {
 #[cfg(feature = "testing")]
 #[test]
 fn planted_pairs_are_found_and_certified_on_the_sparse_path() {
-    for (blocks, seed) in [(12usize, 1u64), (20, 2), (30, 3)] {
+    // Up to about a thousand states: the certificate counts the detrended determinant
+    // (roots::kernels::detrend), whose cost grows about linearly with the size.
+    for (blocks, seed) in [(12usize, 1u64), (20, 2), (30, 3), (150, 4), (600, 5)] {
         let (sys, planted) = crate::testing::planted_sparse_system(blocks, seed);
         let r = rightmost(
             &Problem::from_sparse_system(sys).unwrap(),
