@@ -8,9 +8,10 @@
 //! `det M / |det M|`, summed and multiplied pivot by pivot.
 //!
 //! When the pattern has a narrow band after a reverse Cuthill-McKee order (a chain of
-//! inertias, a 1-D semi-discretisation), the factorisation is instead the banded LU of
-//! [`super::banded`], with the same log-determinant, solves and error model and no symbolic work
-//! per column; [`SparseLuSymbolic::is_banded`] tells which path a pattern takes.
+//! inertias, a 1-D semi-discretisation), the factorisation is instead the banded LU of the
+//! private module `sparse::banded`, with the same log-determinant, solves and error model and
+//! no symbolic work per column; [`SparseLuSymbolic::is_banded`] tells which path a pattern
+//! takes.
 //!
 //! Partial pivoting is backward stable in practice: the computed factors are those of
 //! `M + E` with `|E| <= gamma_n |L| |U|` (Higham, *Accuracy and Stability of Numerical
@@ -100,7 +101,7 @@ enum Numeric {
         col_perm: Vec<usize>,
         col_perm_inv: Vec<usize>,
     },
-    /// The banded LU of the symmetrically permuted matrix ([`super::banded`]).
+    /// The banded LU of the symmetrically permuted matrix (`sparse::banded`).
     Banded { lu: BandedLu, band: Arc<Band> },
 }
 
@@ -209,7 +210,7 @@ impl SparseLuSymbolic {
         self.band.as_ref().map(|b| (b.order.kl, b.order.ku))
     }
 
-    /// The banded factorisation (module docs of [`super::banded`]).
+    /// The banded factorisation (module docs of `sparse::banded`).
     fn factor_banded(&self, band: &Arc<Band>, values: &[Complex64]) -> SparseLuFactor {
         let n = self.n;
         let mut lu = BandedLu::zeros(n, band.order.kl, band.order.ku);

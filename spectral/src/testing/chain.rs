@@ -52,23 +52,23 @@ use crate::sparse::{SparseDelaySystem, SparseDelayedTerm, SparseMatrix};
 /// The chain's and the resonator's parameters (SI units: kg m^2, N m/rad, N m s/rad, s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChainParameters {
-    /// Each inertia `J` [kg m^2].
+    /// Each inertia `J` (kg m^2).
     pub j: f64,
-    /// Each shaft's stiffness `k` [N m/rad].
+    /// Each shaft's stiffness `k` (N m/rad).
     pub k: f64,
-    /// Stiffness-proportional damping `beta` [s]: each shaft's damper is `c = beta k`.
+    /// Stiffness-proportional damping `beta` (s): each shaft's damper is `c = beta k`.
     pub beta: f64,
-    /// The absorber's inertia `J_a` [kg m^2].
+    /// The absorber's inertia `J_a` (kg m^2).
     pub j_a: f64,
-    /// The absorber's spring `k_a` [N m/rad].
+    /// The absorber's spring `k_a` (N m/rad).
     pub k_a: f64,
-    /// The absorber's damper `b_a` [N m s/rad].
+    /// The absorber's damper `b_a` (N m s/rad).
     pub b_a: f64,
-    /// Delayed velocity gain `g_v` [N m s/rad].
+    /// Delayed velocity gain `g_v` (N m s/rad).
     pub g_v: f64,
-    /// Position gain `g_p` [N m/rad].
+    /// Position gain `g_p` (N m/rad).
     pub g_p: f64,
-    /// The feedback delay `tau` [s].
+    /// The feedback delay `tau` (s).
     pub tau: f64,
 }
 
