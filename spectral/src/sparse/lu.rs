@@ -52,6 +52,12 @@ impl LogDet {
         self.phase * self.ln_abs.exp()
     }
 
+    /// `det M = 0`: a pivot exactly zero.
+    pub const ZERO: Self = Self {
+        ln_abs: f64::NEG_INFINITY,
+        phase: Complex64::new(1.0, 0.0),
+    };
+
     /// True when a pivot was exactly zero (`det M = 0` to working precision).
     pub fn is_zero(&self) -> bool {
         self.ln_abs == f64::NEG_INFINITY
@@ -140,7 +146,7 @@ impl SparseLuSymbolic {
     /// # Errors
     /// [`SpectralError::SparseLu`] when the ordering fails (out of memory).
     pub fn new(pattern: &SparseMatrix) -> Result<Self, SpectralError> {
-        Self::with_band_limit(pattern, BANDED_MAX_WORK_PER_COLUMN)
+        Self::with_band_limit(pattern, Some(BANDED_MAX_WORK_PER_COLUMN))
     }
 
     /// As [`Self::new`], with the general sparse LU whatever the band (to compare the paths).
@@ -148,18 +154,35 @@ impl SparseLuSymbolic {
     /// # Errors
     /// As [`Self::new`].
     pub fn general(pattern: &SparseMatrix) -> Result<Self, SpectralError> {
-        let mut s = Self::with_band_limit(pattern, 0)?;
-        s.band = None;
-        Ok(s)
+        Self::with_band_limit(pattern, None)
     }
 
-    fn with_band_limit(pattern: &SparseMatrix, limit: usize) -> Result<Self, SpectralError> {
+    /// The banded path when its work per column is at most `limit` (never for `None`);
+    /// otherwise the general path with its column order.
+    fn with_band_limit(
+        pattern: &SparseMatrix,
+        limit: Option<usize>,
+    ) -> Result<Self, SpectralError> {
         let n = pattern.rows();
         let col_ptr = pattern.col_ptr().to_vec();
         let row_idx = pattern.row_idx().to_vec();
-        let mut col_perm = vec![0usize; n];
-        let mut col_perm_inv = vec![0usize; n];
-        {
+        let band = limit.and_then(|limit| {
+            let order = BandOrder::reverse_cuthill_mckee(n, &col_ptr, &row_idx);
+            (order.kl * (order.kl + order.ku + 1) <= limit).then(|| {
+                let mut positions = Vec::with_capacity(row_idx.len());
+                for j in 0..n {
+                    for &i in &row_idx[col_ptr[j]..col_ptr[j + 1]] {
+                        positions.push((order.inverse[i], order.inverse[j]));
+                    }
+                }
+                Arc::new(Band { order, positions })
+            })
+        });
+        // The banded path needs no column order.
+        let ordered = if band.is_some() { 0 } else { n };
+        let mut col_perm = vec![0usize; ordered];
+        let mut col_perm_inv = vec![0usize; ordered];
+        if band.is_none() {
             let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
             let mut mem = MemBuffer::try_new(colamd::order_scratch::<usize>(n, n, row_idx.len()))
                 .map_err(|e| SpectralError::SparseLu {
@@ -179,16 +202,6 @@ impl SparseLuSymbolic {
             })?;
         }
         let col_perm_sign = permutation_sign(&col_perm);
-        let order = BandOrder::reverse_cuthill_mckee(n, &col_ptr, &row_idx);
-        let band = (order.kl * (order.kl + order.ku + 1) <= limit).then(|| {
-            let mut positions = Vec::with_capacity(row_idx.len());
-            for j in 0..n {
-                for &i in &row_idx[col_ptr[j]..col_ptr[j + 1]] {
-                    positions.push((order.inverse[i], order.inverse[j]));
-                }
-            }
-            Arc::new(Band { order, positions })
-        });
         Ok(Self {
             n,
             col_ptr,
@@ -222,10 +235,7 @@ impl SparseLuSymbolic {
         let max_m = max_m.sqrt();
         let singular = lu.factor().is_some();
         let log_det = if singular {
-            LogDet {
-                ln_abs: f64::NEG_INFINITY,
-                phase: Complex64::new(1.0, 0.0),
-            }
+            LogDet::ZERO
         } else {
             let mut product = LogProduct::new(lu.pivot_sign());
             for j in 0..n {
@@ -303,13 +313,7 @@ impl SparseLuSymbolic {
             }
         };
         let (log_det, growth) = if singular {
-            (
-                LogDet {
-                    ln_abs: f64::NEG_INFINITY,
-                    phase: Complex64::new(1.0, 0.0),
-                },
-                1.0,
-            )
+            (LogDet::ZERO, 1.0)
         } else {
             let u = lu.u_factor_unsorted();
             let l = lu.l_factor_unsorted();
@@ -340,13 +344,7 @@ impl SparseLuSymbolic {
             let max_u = max_u.sqrt();
             let (ln_abs, phase) = product.finish();
             if zero {
-                (
-                    LogDet {
-                        ln_abs: f64::NEG_INFINITY,
-                        phase: Complex64::new(1.0, 0.0),
-                    },
-                    1.0,
-                )
+                (LogDet::ZERO, 1.0)
             } else {
                 let growth = if max_m > 0.0 {
                     (max_u / max_m).max(1.0)
