@@ -175,6 +175,8 @@ pub(crate) struct BandedLu {
     ab: Vec<Complex64>,
     /// Row interchanged with row `j` at step `j`.
     pivots: Vec<usize>,
+    /// `1 / u_jj` (the solves multiply instead of dividing).
+    inverse_pivots: Vec<Complex64>,
 }
 
 impl BandedLu {
@@ -186,6 +188,7 @@ impl BandedLu {
             ku,
             ab: vec![Complex64::new(0.0, 0.0); n * (2 * kl + ku + 1)],
             pivots: vec![0; n],
+            inverse_pivots: vec![Complex64::new(0.0, 0.0); n],
         }
     }
 
@@ -197,16 +200,106 @@ impl BandedLu {
         j * self.ld() + self.kl + self.ku + i - j
     }
 
+    /// Where entry `(i, j)` of the (permuted) matrix, which must lie in the band, is stored
+    /// for `kl`, `ku` diagonals.
+    pub fn slot(kl: usize, ku: usize, i: usize, j: usize) -> usize {
+        debug_assert!(i <= j + kl && j <= i + ku);
+        j * (2 * kl + ku + 1) + kl + ku + i - j
+    }
+
     /// Adds `v` to entry `(i, j)` of the (permuted) matrix, which must lie in the band.
+    #[cfg(test)]
     pub fn add(&mut self, i: usize, j: usize, v: Complex64) {
-        debug_assert!(i <= j + self.kl && j <= i + self.ku);
-        let k = self.index(i, j);
+        let k = Self::slot(self.kl, self.ku, i, j);
         self.ab[k] += v;
+    }
+
+    /// Adds `values[k]` to the entry stored at `slots[k]` ([`Self::slot`]), for every `k`.
+    pub fn scatter(&mut self, slots: &[usize], values: &[Complex64]) {
+        for (&k, v) in slots.iter().zip(values) {
+            self.ab[k] += v;
+        }
     }
 
     /// Factorises in place; the index of the first exactly zero pivot, if any (the
     /// factorisation then stops: the matrix is singular to working precision).
     pub fn factor(&mut self) -> Option<usize> {
+        // The same elimination with the multipliers in a fixed-size array for the narrow
+        // bands of chains (the compiler unrolls the row operations); any width otherwise.
+        match self.kl {
+            1 => self.factor_with::<1>(),
+            2 => self.factor_with::<2>(),
+            3 => self.factor_with::<3>(),
+            4 => self.factor_with::<4>(),
+            _ => self.factor_general(),
+        }
+    }
+
+    /// [`Self::factor`] for `kl == KL`: columns with `KL` entries below the diagonal take the
+    /// unrolled path, the last `KL` columns the general one.
+    fn factor_with<const KL: usize>(&mut self) -> Option<usize> {
+        let (n, ku) = (self.n, self.ku);
+        debug_assert_eq!(self.kl, KL);
+        let kv = KL + ku;
+        let ld = self.ld();
+        let at = |i: usize, c: usize| c * (ld - 1) + kv + i;
+        let mut ju = 0usize;
+        let full = n.saturating_sub(KL);
+        for j in 0..full {
+            let col = at(j, j);
+            let ab = &mut self.ab;
+            let column: &[Complex64; KL] = ab[col + 1..col + 1 + KL].try_into().ok()?;
+            let mut p = 0usize;
+            let mut best = ab[col].norm_sqr();
+            for (r, a) in column.iter().enumerate() {
+                let a = a.norm_sqr();
+                if a > best {
+                    best = a;
+                    p = r + 1;
+                }
+            }
+            self.pivots[j] = j + p;
+            if ab[col + p] == Complex64::new(0.0, 0.0) {
+                return Some(j);
+            }
+            ju = ju.max((j + ku + p).min(n - 1));
+            if p != 0 {
+                for c in j..=ju {
+                    ab.swap(at(j, c), at(j + p, c));
+                }
+            }
+            let pivot = ab[col];
+            let inv = reciprocal(pivot);
+            self.inverse_pivots[j] = inv;
+            let mut multipliers = [Complex64::new(0.0, 0.0); KL];
+            {
+                let column: &mut [Complex64; KL] =
+                    (&mut ab[col + 1..col + 1 + KL]).try_into().ok()?;
+                for (l, a) in multipliers.iter_mut().zip(column.iter_mut()) {
+                    *a *= inv;
+                    *l = *a;
+                }
+            }
+            for c in (j + 1)..=ju {
+                let row_j = at(j, c);
+                let u = ab[row_j];
+                let below: &mut [Complex64; KL] =
+                    (&mut ab[row_j + 1..row_j + 1 + KL]).try_into().ok()?;
+                for (a, l) in below.iter_mut().zip(&multipliers) {
+                    *a -= l * u;
+                }
+            }
+        }
+        self.factor_from(full, ju)
+    }
+
+    /// [`Self::factor`] for any `kl`.
+    fn factor_general(&mut self) -> Option<usize> {
+        self.factor_from(0, 0)
+    }
+
+    /// The elimination from column `start` on, `ju` the last column touched so far.
+    fn factor_from(&mut self, start: usize, ju: usize) -> Option<usize> {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let kv = kl + ku;
         let ld = self.ld();
@@ -215,8 +308,8 @@ impl BandedLu {
         let at = |i: usize, c: usize| c * (ld - 1) + kv + i;
         let mut multipliers = vec![Complex64::new(0.0, 0.0); kl];
         // Last column touched by the row operations so far.
-        let mut ju = 0usize;
-        for j in 0..n {
+        let mut ju = ju;
+        for j in start..n {
             let km = kl.min(n - 1 - j);
             // Pivot: the largest entry on or below the diagonal of column j.
             let col = at(j, j);
@@ -240,8 +333,9 @@ impl BandedLu {
                     ab.swap(at(j, c), at(j + p, c));
                 }
             }
+            let inv = reciprocal(ab[col]);
+            self.inverse_pivots[j] = inv;
             if km > 0 {
-                let inv = Complex64::new(1.0, 0.0) / ab[col];
                 for (r, l) in multipliers[..km].iter_mut().enumerate() {
                     ab[col + 1 + r] *= inv;
                     *l = ab[col + 1 + r];
@@ -321,7 +415,7 @@ impl BandedLu {
             }
         }
         for j in (0..n).rev() {
-            b[j] /= ab[j * ld + kv];
+            b[j] *= self.inverse_pivots[j];
             let bj = b[j];
             let top = j.min(kv);
             // Column j of U above the diagonal: rows j - top..j at j ld + kv - top...
@@ -345,7 +439,7 @@ impl BandedLu {
             for (x, u) in b[j - top..j].iter().zip(column) {
                 sum -= u * x;
             }
-            b[j] = sum / ab[j * ld + kv];
+            b[j] = sum * self.inverse_pivots[j];
         }
         for j in (0..n).rev() {
             let km = kl.min(n - 1 - j);
@@ -360,6 +454,16 @@ impl BandedLu {
                 b.swap(p, j);
             }
         }
+    }
+}
+
+/// `1 / z` by one real division where `|z|^2` is in range, by the complex division otherwise.
+fn reciprocal(z: Complex64) -> Complex64 {
+    let inv = z.conj() / z.norm_sqr();
+    if inv.is_finite() && inv != Complex64::new(0.0, 0.0) {
+        inv
+    } else {
+        Complex64::new(1.0, 0.0) / z
     }
 }
 
@@ -392,17 +496,18 @@ impl LogProduct {
 
     /// Multiplies by `d` (non-zero and finite).
     pub fn push(&mut self, d: Complex64) {
-        const RANGE: std::ops::RangeInclusive<f64> = 1e-100..=1e100;
-        let r = modulus(d);
-        if RANGE.contains(&r) {
-            // |product| and r both within 1e+-100: the product cannot overflow.
+        // The range tests on squared moduli: no square root unless a rescaling is due.
+        const RANGE_SQUARED: std::ops::RangeInclusive<f64> = 1e-200..=1e200;
+        if RANGE_SQUARED.contains(&d.norm_sqr()) {
+            // |product| and |d| both within 1e+-100: the product cannot overflow.
             self.product *= d;
         } else {
+            let r = modulus(d);
             self.ln_abs += r.ln();
             self.product *= d / r;
         }
-        let m = modulus(self.product);
-        if !RANGE.contains(&m) {
+        if !RANGE_SQUARED.contains(&self.product.norm_sqr()) {
+            let m = modulus(self.product);
             self.ln_abs += m.ln();
             self.product /= m;
         }
@@ -452,7 +557,20 @@ mod tests {
     #[test]
     fn determinant_and_solves_match_dense_lu() {
         let mut seed = 7u64;
-        for &(n, kl, ku) in &[(1, 0, 0), (5, 1, 1), (30, 3, 2), (40, 0, 4), (25, 5, 0)] {
+        // kl = 1..=4 take the unrolled path (`factor_with`), the others the general one; n <= kl
+        // only the general tail.
+        for &(n, kl, ku) in &[
+            (1, 0, 0),
+            (5, 1, 1),
+            (30, 3, 2),
+            (40, 0, 4),
+            (25, 5, 0),
+            (60, 2, 3),
+            (50, 4, 4),
+            (8, 4, 1),
+            (3, 4, 4),
+            (45, 6, 2),
+        ] {
             let a = random_band(n, kl, ku, &mut seed);
             let mut f = band_of(&a, kl, ku);
             assert_eq!(f.factor(), None);
@@ -487,6 +605,47 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The unrolled elimination is the general one: same pivots, same factors.
+    #[test]
+    fn unrolled_path_equals_the_general_one() {
+        let mut seed = 11u64;
+        for &(n, kl, ku) in &[(40, 1, 2), (40, 2, 2), (70, 3, 3), (33, 4, 5)] {
+            let a = random_band(n, kl, ku, &mut seed);
+            let mut fast = band_of(&a, kl, ku);
+            let mut general = band_of(&a, kl, ku);
+            assert_eq!(fast.factor(), None);
+            assert_eq!(general.factor_general(), None);
+            assert_eq!(fast.pivots, general.pivots, "{n} {kl} {ku}");
+            for (x, y) in fast.ab.iter().zip(&general.ab) {
+                assert!((x - y).norm() <= 1e-14 * (1.0 + y.norm()), "{n} {kl} {ku}");
+            }
+        }
+    }
+
+    #[test]
+    fn log_product_matches_the_product_over_a_wide_range() {
+        let mut seed = 5u64;
+        let factors: Vec<Complex64> = (0..400)
+            .map(|k| {
+                let m = 10f64.powf(150.0 * rng(&mut seed));
+                Complex64::from_polar(m, 3.0 * rng(&mut seed)) * if k == 7 { 1e-170 } else { 1.0 }
+            })
+            .collect();
+        let mut p = LogProduct::new(1.0);
+        let (mut ln_abs, mut arg) = (0.0, 0.0);
+        for &d in &factors {
+            p.push(d);
+            ln_abs += d.norm().ln();
+            arg += d.arg();
+        }
+        let (l, phase) = p.finish();
+        assert!(
+            (l - ln_abs).abs() <= 1e-9 * ln_abs.abs().max(1.0),
+            "{l} {ln_abs}"
+        );
+        assert!((phase - Complex64::from_polar(1.0, arg)).norm() <= 1e-9);
     }
 
     #[test]

@@ -31,6 +31,8 @@
 //! method on `M(s) v = 0` ([`crate::roots::rightmost()`]). These are candidates, not results:
 //! each is polished and verified on `det M(s)` before it counts.
 
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Col, ColMut, ColRef, Mat, Par};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
@@ -200,31 +202,36 @@ pub fn eigenvalues_near(
     };
 
     let m = options.steps.min(len);
-    let mut basis: Vec<Vec<Complex64>> = Vec::with_capacity(m + 1);
+    // The basis as the columns of one matrix: the Gram-Schmidt projections are two
+    // matrix-vector products each (classical Gram-Schmidt, repeated once).
+    let mut basis = Mat::<Complex64>::zeros(len, m + 1);
     // A start vector with every component non-zero and no special structure.
-    let mut v0: Vec<Complex64> = (0..len)
-        .map(|i| {
+    {
+        let v0 = basis.col_as_slice_mut(0);
+        for (i, v) in v0.iter_mut().enumerate() {
             let t = i as f64;
-            Complex64::new(1.0 + 0.5 * (0.7 * t).sin(), 0.3 * (1.3 * t).cos())
-        })
-        .collect();
-    let norm0 = norm(&v0);
-    v0.iter_mut().for_each(|v| *v /= norm0);
-    basis.push(v0);
+            *v = Complex64::new(1.0 + 0.5 * (0.7 * t).sin(), 0.3 * (1.3 * t).cos());
+        }
+        let norm0 = norm(v0);
+        v0.iter_mut().for_each(|v| *v /= norm0);
+    }
     let mut h = DMatrix::from_element(m + 1, m, Complex64::new(0.0, 0.0));
     let mut steps = 0;
+    let mut w = vec![Complex64::new(0.0, 0.0); len];
+    let mut coef = Col::<Complex64>::zeros(m + 1);
     for j in 0..m {
-        let mut w = vec![Complex64::new(0.0, 0.0); len];
-        if !apply(&basis[j], &mut w) || w.iter().any(|z| !z.is_finite()) {
+        if !apply(basis.col_as_slice(j), &mut w) || w.iter().any(|z| !z.is_finite()) {
             break;
         }
         for _ in 0..2 {
-            for (i, b) in basis.iter().enumerate() {
-                let coef: Complex64 = b.iter().zip(&w).map(|(a, x)| a.conj() * x).sum();
-                h[(i, j)] += coef;
-                for (x, a) in w.iter_mut().zip(b) {
-                    *x -= coef * a;
-                }
+            let v = basis.as_ref().subcols(0, j + 1);
+            let mut c = coef.as_mut().subrows_mut(0, j + 1);
+            let wr = ColRef::from_slice(&w);
+            matmul(c.as_mut(), Accum::Replace, v.adjoint(), wr, one(), Par::Seq);
+            let mut wm = ColMut::from_slice_mut(&mut w);
+            matmul(wm.as_mut(), Accum::Add, v, c.as_ref(), -one(), Par::Seq);
+            for i in 0..=j {
+                h[(i, j)] += c[i];
             }
         }
         let beta = norm(&w);
@@ -233,8 +240,9 @@ pub fn eigenvalues_near(
         if beta <= 1e-14 * h.column(j).iter().map(|z| z.norm()).fold(0.0, f64::max) {
             break; // an invariant subspace: the Ritz values are exact
         }
-        w.iter_mut().for_each(|x| *x /= beta);
-        basis.push(w);
+        for (o, x) in basis.col_as_slice_mut(j + 1).iter_mut().zip(&w) {
+            *o = x / beta;
+        }
     }
     if steps == 0 {
         return Ok(Vec::new());
@@ -261,9 +269,9 @@ pub fn eigenvalues_near(
             continue;
         }
         let mut vector = vec![Complex64::new(0.0, 0.0); n];
-        for (i, b) in basis.iter().take(steps).enumerate() {
-            for (o, a) in vector.iter_mut().zip(&b[..n]) {
-                *o += a * y[i];
+        for (i, yi) in y.iter().enumerate() {
+            for (o, a) in vector.iter_mut().zip(&basis.col_as_slice(i)[..n]) {
+                *o += a * yi;
             }
         }
         let z = Complex64::new(1.0, 0.0) / theta;
@@ -276,6 +284,10 @@ pub fn eigenvalues_near(
     }
     pairs.sort_by(|a, b| a.distance.total_cmp(&b.distance));
     Ok(pairs)
+}
+
+fn one() -> Complex64 {
+    Complex64::new(1.0, 0.0)
 }
 
 fn norm(v: &[Complex64]) -> f64 {

@@ -82,7 +82,8 @@ pub struct SparseLuSymbolic {
 #[derive(Debug)]
 struct Band {
     order: BandOrder,
-    positions: Vec<(usize, usize)>,
+    /// Where each entry of the pattern (in its storage order) goes in the band storage.
+    slots: Vec<usize>,
 }
 
 /// One numeric factorisation.
@@ -169,13 +170,18 @@ impl SparseLuSymbolic {
         let band = limit.and_then(|limit| {
             let order = BandOrder::reverse_cuthill_mckee(n, &col_ptr, &row_idx);
             (order.kl * (order.kl + order.ku + 1) <= limit).then(|| {
-                let mut positions = Vec::with_capacity(row_idx.len());
+                let mut slots = Vec::with_capacity(row_idx.len());
                 for j in 0..n {
                     for &i in &row_idx[col_ptr[j]..col_ptr[j + 1]] {
-                        positions.push((order.inverse[i], order.inverse[j]));
+                        slots.push(BandedLu::slot(
+                            order.kl,
+                            order.ku,
+                            order.inverse[i],
+                            order.inverse[j],
+                        ));
                     }
                 }
-                Arc::new(Band { order, positions })
+                Arc::new(Band { order, slots })
             })
         });
         // The banded path needs no column order.
@@ -227,12 +233,12 @@ impl SparseLuSymbolic {
     fn factor_banded(&self, band: &Arc<Band>, values: &[Complex64]) -> SparseLuFactor {
         let n = self.n;
         let mut lu = BandedLu::zeros(n, band.order.kl, band.order.ku);
-        let mut max_m: f64 = 0.0;
-        for (&(i, j), v) in band.positions.iter().zip(values) {
-            lu.add(i, j, *v);
-            max_m = max_m.max(v.norm_sqr());
-        }
-        let max_m = max_m.sqrt();
+        lu.scatter(&band.slots, values);
+        let max_m = values
+            .iter()
+            .map(|v| v.norm_sqr())
+            .fold(0.0, f64::max)
+            .sqrt();
         let singular = lu.factor().is_some();
         let log_det = if singular {
             LogDet::ZERO

@@ -2,7 +2,9 @@
 //!
 //! - [`refine`]: Newton's method from guesses or from another finder's roots;
 //! - [`auto`]: spectral or QPmR by a cost estimate;
-//! - [`rightmost`]: the certified rightmost root (spectral abscissa).
+//! - [`rightmost`]: the certified rightmost root (spectral abscissa);
+//! - [`sparse_candidates`]: its candidates for large sparse systems (shift-and-invert Arnoldi,
+//!   Newton on `M(s) v = 0`, disc counts).
 
 pub mod auto;
 pub mod refine;

@@ -27,6 +27,11 @@
 //!    doubled, up to [`RightmostOptions::max_nodes`], then QPmR on the rectangle if its grid fits
 //!    the budget), and the count repeated.
 //!
+//! A large sparse system ([`Problem::from_sparse_system`]) takes its candidates from
+//! shift-and-invert Arnoldi ([`crate::roots::composite::sparse_candidates`]) and counts
+//! `det M(s) e^{-phi(s)} / p(s)` instead of `det M(s)`, `p` with the Krylov eigenvalues as zeros
+//! (the same count once those inside are added back: [`crate::roots::kernels::detrend`]).
+//!
 //! # The abscissa and its error
 //! The certified roots right of `c` have real parts in `[re_i - e_i, re_i + e_i]` (`e_i` their
 //! error bounds), so the abscissa lies in `[max_i (re_i - e_i), max_i (re_i + e_i)]`; it is
@@ -319,6 +324,7 @@ pub fn rightmost_with_guesses(
         probe: c_floor.unwrap_or(0.0),
         probes: 0,
         sparse_rounds: 0,
+        eigenvalues: Vec::new(),
     };
     let mut last_rect: Option<Region> = None;
     loop {
@@ -403,11 +409,14 @@ pub fn rightmost_with_guesses(
             im_min: 0.0,
             im_max: top,
         };
-        // Large sparse systems: count h e^{-phi} instead of h (same zeros, same count; phi'
-        // fitted to h'/h on the contour, so the sampled phase turns a few times instead of
-        // about n/2 times: kernels::detrend).
+        // Large sparse systems: count h e^{-phi} / p instead of h (the same count once the
+        // zeros of p inside are added back; phi' fitted to h'/h - p'/p on the contour, so the
+        // sampled phase turns a few times instead of about n/2 times, and p's zeros, the
+        // eigenvalues the Krylov run found, take the roots next to the line out of the step
+        // control: kernels::detrend).
         let detrended = if problem.sparse_determinant().is_some() {
             let degree = detrend_degree(q.degree());
+            let poles = more.poles(&candidates);
             let (d, evaluations) = Detrended::fit(
                 q,
                 rect.re_min,
@@ -415,30 +424,29 @@ pub fn rightmost_with_guesses(
                 rect.im_max,
                 degree,
                 2 * degree + 16,
+                &poles,
             );
             stats.evaluations += evaluations;
             if d.is_some() {
                 notes.push(format!(
-                    "argument principle on h e^(-phi), phi' the degree-{degree} fit of h'/h on the contour ({evaluations} samples)"
+                    "argument principle on h e^(-phi) / p, phi' the degree-{degree} fit of h'/h - p'/p on the contour ({evaluations} samples, in parallel), p with {} approximate roots as zeros",
+                    poles.len()
                 ));
             }
             d
         } else {
             None
         };
-        let counted: &dyn crate::characteristic::Characteristic = match &detrended {
-            Some(d) => d,
-            None => q,
+        let counted = match &detrended {
+            Some(d) => d.count_symmetric(rect.re_min, rect.re_max, rect.im_max, &options.argument),
+            None => {
+                count_roots_symmetric(q, rect.re_min, rect.re_max, rect.im_max, &options.argument)
+            }
         };
-        let (count, counted_region) = match count_roots_symmetric(
-            counted,
-            rect.re_min,
-            rect.re_max,
-            rect.im_max,
-            &options.argument,
-        ) {
+        let (count, counted_region) = match counted {
             Ok(rc) => {
-                stats.evaluations += rc.evaluations;
+                let cached = detrended.as_ref().map_or(0, Detrended::cache_hits);
+                stats.evaluations += rc.evaluations.saturating_sub(cached);
                 notes.extend(rc.notes);
                 (Some(rc.count), rc.region)
             }
@@ -559,9 +567,10 @@ fn abscissa_interval(inside: &[Root], top: Root) -> (f64, f64) {
     (a, (hi - a).max(a - lo).max(0.0))
 }
 
-/// Degree of the detrending polynomial for `n` states: its fit costs `6 degree + 48`
-/// samples, a small fraction of the `~6 n` a count of `h` itself takes (measured on the
-/// torsional chains: docs/performance.md); 32 suffices up to thousands of states.
+/// Degree of the detrending polynomial for `n` states: its fit needs `2 degree + 16` samples
+/// per edge besides the count's first pass, a small fraction of the `~6 n` a count of `h`
+/// itself takes (measured on the torsional chains: docs/performance.md); 32 suffices up to
+/// thousands of states.
 fn detrend_degree(n: usize) -> usize {
     (n / 16).clamp(2, 32)
 }
@@ -613,9 +622,27 @@ struct MoreCandidates {
     probes: usize,
     /// For a sparse problem: rounds of shifts done ([`sweep_shifts`]).
     sparse_rounds: usize,
+    /// For a sparse problem: the eigenvalues of the collocation the shifts found.
+    eigenvalues: Vec<Complex64>,
 }
 
 impl MoreCandidates {
+    /// The points the count is deflated by: the candidates (polished roots), and the
+    /// eigenvalues of the collocation that are none of them (approximate roots). Which points
+    /// these are decides only the samples the count takes, never the count.
+    fn poles(&self, candidates: &[Root]) -> Vec<Complex64> {
+        let mut poles: Vec<Complex64> = candidates.iter().map(|r| r.value).collect();
+        for &e in &self.eigenvalues {
+            let known = candidates
+                .iter()
+                .any(|r| (r.value - e).norm() <= 1e-6 * (1.0 + r.value.norm()) + r.error);
+            if !known {
+                poles.push(e);
+            }
+        }
+        poles
+    }
+
     /// Adds candidates from the next source; false when every source is used up.
     fn add(
         &mut self,
@@ -637,6 +664,7 @@ impl MoreCandidates {
             let round = sweep_shifts(det, self.sparse_rounds, line, stats);
             self.sparse_rounds += 1;
             notes.push(round.note);
+            self.eigenvalues.extend(round.eigenvalues);
             candidates.extend(round.roots);
             *candidates = dedup_roots(std::mem::take(candidates));
             return Ok(round.shifts > 0);

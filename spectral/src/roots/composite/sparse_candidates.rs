@@ -4,8 +4,10 @@
 //!    on the collocation ([`crate::sparse::krylov`]) gives the eigenvalues nearest `sigma`;
 //!    the distance `rho` of the farthest one accepted is the radius it covers, and the next
 //!    shift is `i (y + rho)`, until `y` passes the bound on the moduli of the roots right of
-//!    the search line ([`crate::sparse::perron`]). Each round (a call of `sweep_shifts`)
-//!    doubles the collocation's nodes and the Krylov dimension.
+//!    the search line ([`crate::sparse::perron`]). Round 0 is one shift at 0 with 8 nodes;
+//!    each later round (a call of `sweep_shifts`) sweeps the axis with 32, 64, then 128 nodes
+//!    and twice the Krylov dimension. Every eigenvalue found is returned as well: the caller
+//!    deflates its count by them ([`crate::roots::kernels::detrend`]).
 //! 2. *Newton's method on `M(s) v = 0`* from each eigenvalue right of the search line, with
 //!    its eigenvector (nonlinear inverse iteration, Ruhe, *Algorithms for the nonlinear
 //!    eigenvalue problem*, SIAM J. Numer. Anal. 10 (1973) 674-689): with `u` fixed,
@@ -33,6 +35,9 @@ pub const MAX_SHIFTS_PER_ROUND: usize = 2000;
 /// What one round found.
 pub(crate) struct Round {
     pub roots: Vec<Root>,
+    /// Every eigenvalue of the collocation the shifts found (unverified), folded into the
+    /// upper half-plane: the caller deflates its count by them ([`crate::roots::kernels::detrend`]).
+    pub eigenvalues: Vec<Complex64>,
     pub shifts: usize,
     pub note: String,
 }
@@ -46,7 +51,9 @@ pub(crate) fn sweep_shifts(
     stats: &mut Stats,
 ) -> Round {
     let options = ShiftInvertOptions {
-        nodes: 16 << round.min(3),
+        // Round 0 is one shift at 0, where the roots that matter are the small ones, which few
+        // nodes resolve (Newton polishes them anyway); the sweeps double from 32.
+        nodes: if round == 0 { 8 } else { 16 << round.min(3) },
         steps: 40 << round.min(2),
         ..ShiftInvertOptions::default()
     };
@@ -86,6 +93,7 @@ pub(crate) fn sweep_shifts(
                 // Not applicable (no delay) or a failed eigensolver: no candidates from here.
                 return Round {
                     roots: Vec::new(),
+                    eigenvalues: Vec::new(),
                     shifts,
                     note: format!("shift-invert Arnoldi on the collocation: {e}"),
                 };
@@ -97,6 +105,18 @@ pub(crate) fn sweep_shifts(
     // caller will count on (the gap below the verified ones), so that only the few roots that
     // matter pay for Newton and a disc count.
     eigen.sort_by(|a, b| b.0.re.total_cmp(&a.0.re));
+    // A conjugate pair folds to one point twice: keep one (a double pole where h has a simple
+    // zero would cost the count samples, never its result).
+    let mut eigenvalues: Vec<Complex64> = Vec::new();
+    for (s, _) in &eigen {
+        let s = fold(*s);
+        if !eigenvalues
+            .iter()
+            .any(|e| (e - s).norm() <= 1e-6 * (1.0 + s.norm()))
+        {
+            eigenvalues.push(s);
+        }
+    }
     let mut roots: Vec<Root> = Vec::new();
     let mut keep = f64::NEG_INFINITY;
     for (s0, v0) in eigen {
@@ -134,6 +154,7 @@ pub(crate) fn sweep_shifts(
             roots.len()
         ),
         roots,
+        eigenvalues,
         shifts,
     }
 }

@@ -149,6 +149,25 @@ pub fn count_roots_symmetric(
     im_top: f64,
     options: &ArgumentOptions,
 ) -> Result<RootCount, CountError> {
+    count_roots_symmetric_with_poles(q, re_min, re_max, im_top, options, &|_| 0)
+}
+
+/// As [`count_roots_symmetric`] for a `q` that is meromorphic with known poles: the winding is
+/// zeros minus poles (Henrici 1974, sec. 4.10), so the count of zeros is the winding plus
+/// `poles_inside(region)` for the rectangle actually counted (which edge moves may have
+/// enlarged). [`super::detrend::Detrended`] divides `h` by a polynomial with known zeros.
+///
+/// # Errors
+/// As [`count_roots`]; [`CountError::NotInteger`] also when zeros minus poles plus the poles
+/// inside is negative.
+pub fn count_roots_symmetric_with_poles(
+    q: &dyn Characteristic,
+    re_min: f64,
+    re_max: f64,
+    im_top: f64,
+    options: &ArgumentOptions,
+    poles_inside: &dyn Fn(&Region) -> usize,
+) -> Result<RootCount, CountError> {
     let size = (re_max - re_min).max(im_top);
     if !size.is_finite()
         || size.is_nan()
@@ -160,29 +179,20 @@ pub fn count_roots_symmetric(
         return Err(CountError::NotInteger(f64::NAN));
     }
     // Edges right, top, left; each offset moves its edge outward.
-    let moved = |o: &[f64]| Region {
-        re_min: re_min - o[2],
-        re_max: re_max + o[0],
-        im_min: -(im_top + o[1]),
-        im_max: im_top + o[1],
-    };
+    let moved = |o: &[f64]| symmetric_moved(re_min, re_max, im_top, o);
     let w = wind(q, options, size, &["right", "top", "left"], |o| {
-        let m = moved(o);
-        vec![
-            Complex64::new(m.re_max, 0.0),
-            Complex64::new(m.re_max, m.im_max),
-            Complex64::new(m.re_min, m.im_max),
-            Complex64::new(m.re_min, 0.0),
-        ]
+        symmetric_corners(&moved, o)
     })?;
+    let region = moved(&w.offsets);
     let winding = w.phase / PI;
     let n = winding.round();
-    if (winding - n).abs() > 0.05 || n < 0.0 {
+    let count = n + poles_inside(&region) as f64;
+    if (winding - n).abs() > 0.05 || count < 0.0 {
         return Err(CountError::NotInteger(winding / 2.0));
     }
     Ok(RootCount {
-        count: n as usize,
-        region: moved(&w.offsets),
+        count: count as usize,
+        region,
         evaluations: w.evaluations,
         notes: w.notes,
     })
@@ -221,12 +231,7 @@ fn wind(
         let mut total = 0.0;
         for (e, w) in points.windows(2).enumerate() {
             let (a, b) = (w[0], w[1]);
-            let len = (b - a).norm();
-            let mut step = len / 8.0;
-            // Along vertical edges e^{-s tau} rotates: sample it finely enough.
-            if a.re == b.re && tau_max > 0.0 {
-                step = step.min(PI / (4.0 * tau_max));
-            }
+            let step = initial_step(a, b, tau_max);
             let budget_left = options.max_samples.saturating_sub(evaluations as usize);
             match edge_phase(
                 q,
@@ -264,6 +269,78 @@ fn wind(
     }
 }
 
+/// The spacing of the first pass along the edge from `a` to `b` (module docs): an eighth of
+/// the edge, and at most `pi / (4 tau_max)` along a vertical edge, where `e^{-s tau}` rotates.
+fn initial_step(a: Complex64, b: Complex64, tau_max: f64) -> f64 {
+    let len = (b - a).norm();
+    let step = len / 8.0;
+    if a.re == b.re && tau_max > 0.0 {
+        step.min(PI / (4.0 * tau_max))
+    } else {
+        step
+    }
+}
+
+/// The point at parameter `t` of the edge from `a` along `dir`: the one expression both the
+/// count and [`symmetric_first_pass`] use, so that their points agree to the bit.
+fn edge_point(a: Complex64, dir: Complex64, t: f64) -> Complex64 {
+    a + dir * t
+}
+
+/// The points of the first pass of [`count_roots_symmetric`] on `[re_min, re_max] x [-im_top,
+/// im_top]` (before any edge move), edge by edge (right, top, left), each edge with both ends:
+/// samples taken there beforehand (in parallel, or for a fit) are the ones the count needs
+/// first. Empty when an edge's first pass would exceed `max_points`.
+pub(crate) fn symmetric_first_pass(
+    tau_max: f64,
+    re_min: f64,
+    re_max: f64,
+    im_top: f64,
+    max_points: usize,
+) -> Vec<Vec<Complex64>> {
+    let corners = symmetric_corners(
+        &|o: &[f64]| symmetric_moved(re_min, re_max, im_top, o),
+        &[0.0; 3],
+    );
+    let mut edges = Vec::new();
+    for w in corners.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let first_pass = (b - a).norm() / initial_step(a, b, tau_max);
+        if !first_pass.is_finite() || first_pass > max_points as f64 {
+            return Vec::new();
+        }
+        let n0 = (first_pass.ceil() as usize).max(1);
+        let dir = b - a;
+        edges.push(
+            (0..=n0)
+                .map(|k| edge_point(a, dir, k as f64 / n0 as f64))
+                .collect(),
+        );
+    }
+    edges
+}
+
+/// The symmetric rectangle with its right, top and left edges moved outward by `o`.
+fn symmetric_moved(re_min: f64, re_max: f64, im_top: f64, o: &[f64]) -> Region {
+    Region {
+        re_min: re_min - o[2],
+        re_max: re_max + o[0],
+        im_min: -(im_top + o[1]),
+        im_max: im_top + o[1],
+    }
+}
+
+/// The upper half of the boundary of `moved(o)`: right, top and left edges.
+fn symmetric_corners(moved: &dyn Fn(&[f64]) -> Region, o: &[f64]) -> Vec<Complex64> {
+    let m = moved(o);
+    vec![
+        Complex64::new(m.re_max, 0.0),
+        Complex64::new(m.re_max, m.im_max),
+        Complex64::new(m.re_min, m.im_max),
+        Complex64::new(m.re_min, 0.0),
+    ]
+}
+
 #[allow(clippy::too_many_arguments)]
 fn edge_phase(
     q: &dyn Characteristic,
@@ -288,7 +365,7 @@ fn edge_phase(
     // (h, the logarithmic derivative h'/h times the edge vector) at parameter t.
     let sample = |t: f64, ev: &mut u64| -> Option<(Complex64, Complex64)> {
         *ev += 1;
-        let s = a + dir * t;
+        let s = edge_point(a, dir, t);
         let crate::characteristic::Sample {
             h,
             dh,

@@ -18,14 +18,44 @@
 //! `h`, because the winding of `e^{-phi}` is zero exactly. A sample of `g` reports `h e^{-i Im
 //! phi}` and scales, floors and residual tests unchanged (every test of the count is invariant
 //! under the positive factor `e^{-Re phi}`, which is never formed, so nothing overflows).
+//!
+//! # Deflation
+//! What the fit cannot remove are the roots next to the contour: a root at distance `d` from
+//! an edge makes `|g'/g|` about `1/d` there, and the step control spends some `2 log2(L/d)`
+//! samples resolving it (`L` the first pass's spacing). A lightly damped structure has many
+//! roots just left of the counted line (the chain's low modes, `1e-5` to `1e-3` away). So `g`
+//! is also divided by `p(s) = prod_j (s - lambda_j)(s - conj lambda_j)` over approximations
+//! `lambda_j` of those roots (the eigenvalues the caller's Krylov run found): `g = h e^{-phi} / p`
+//! is meromorphic, its winding around a contour is its zeros minus its poles inside
+//! (Henrici 1974, sec. 4.10), and the poles are known exactly, so the count of `h` is the
+//! winding of `g` plus the `lambda_j` inside ([`Detrended::count_symmetric`]). Near a root `r`
+//! with `|r - lambda| = e`, `g` behaves like `(s - r) / (s - lambda)` and `|g'/g|` is about
+//! `e / d^2` instead of `1/d`. As with `phi`, the points decide only the samples the count
+//! takes: any points, good, poor or spurious, give the count of `h` (tested with random
+//! ones). A sample still reports `|h|` unchanged, times the unit factor of `e^{-phi} / p`.
+//!
+//! # Sampling ahead
+//! [`Detrended::fit`] samples `h` at the points of the count's first pass
+//! ([`super::argument`]), all at once and in parallel, and keeps them: the count reads them
+//! back ([`Detrended::cache_hits`]) and evaluates `h` only where it refines.
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rayon::prelude::*;
+
+use super::argument::{
+    count_roots_symmetric_with_poles, symmetric_first_pass, ArgumentOptions, CountError, RootCount,
+};
 use crate::characteristic::{Characteristic, Sample};
 use crate::quasi_polynomial::DelayType;
+use crate::roots::vocabulary::Region;
 
-/// `h e^{-phi}` with `phi' = P((s - centre) / radius)`, `P` a real polynomial (module docs).
+/// `g = h e^{-phi} / p` with `phi' = P((s - centre) / radius)`, `P` a real polynomial, and
+/// `p(s) = prod_j (s - lambda_j)(s - conj lambda_j)` over the deflated points (module docs).
 #[derive(Debug)]
 pub struct Detrended<'a> {
     inner: &'a dyn Characteristic,
@@ -33,13 +63,29 @@ pub struct Detrended<'a> {
     radius: f64,
     /// Coefficients of `P` in `w = (s - centre) / radius`, lowest first.
     slope: Vec<f64>,
+    /// The deflated points `lambda_j`, in the closed upper half-plane (each non-real one stands
+    /// for itself and its conjugate).
+    poles: Vec<Complex64>,
+    /// Samples of `h` taken by the fit, by the bits of `s` ([`key`]).
+    cache: HashMap<[u64; 2], Sample>,
+    /// Samples served from the cache (they cost no evaluation of `h`).
+    hits: AtomicU64,
+}
+
+/// Most first-pass points per edge sampled ahead of the count.
+const MAX_PREFETCH: usize = 100_000;
+
+/// The bits of `s`: a cached sample is used only at exactly the point it was taken.
+fn key(s: Complex64) -> [u64; 2] {
+    [s.re.to_bits(), s.im.to_bits()]
 }
 
 impl<'a> Detrended<'a> {
-    /// Fits `phi'` of degree at most `degree` to `h'/h` on the upper half of the symmetric
-    /// rectangle `[re_min, re_max] x [-im_top, im_top]` from `per_edge` samples on each of its
-    /// three edges there; also returns the samples taken. `None` when too few samples are
-    /// usable (then count `h` itself).
+    /// Fits `phi'` of degree at most `degree` to `h'/h - p'/p` on the upper half of the
+    /// symmetric rectangle `[re_min, re_max] x [-im_top, im_top]`, `p` with the zeros `poles`
+    /// and their conjugates (module docs), from the count's first pass there and, on an edge
+    /// where that pass has fewer than `per_edge` points, `per_edge` more; also returns the
+    /// samples taken. `None` when too few samples are usable (then count `h` itself).
     pub fn fit(
         inner: &'a dyn Characteristic,
         re_min: f64,
@@ -47,28 +93,49 @@ impl<'a> Detrended<'a> {
         im_top: f64,
         degree: usize,
         per_edge: usize,
+        poles: &[Complex64],
     ) -> (Option<Self>, u64) {
+        let poles = upper_half(poles);
         let centre = 0.5 * (re_min + re_max);
         let radius = Complex64::new(re_max - centre, im_top).norm();
-        let mut points: Vec<(Complex64, Complex64)> = Vec::with_capacity(3 * per_edge);
-        let mut evaluations = 0u64;
+        // The count's first pass, plus equally spaced midpoints on an edge the first pass
+        // leaves with fewer than `per_edge` points, all sampled at once (in parallel): the
+        // count reads its first pass from the cache.
+        let mut at: Vec<Complex64> = Vec::new();
+        let first_pass =
+            symmetric_first_pass(inner.max_delay(), re_min, re_max, im_top, MAX_PREFETCH);
         let corners = [
             Complex64::new(re_max, 0.0),
             Complex64::new(re_max, im_top),
             Complex64::new(re_min, im_top),
             Complex64::new(re_min, 0.0),
         ];
-        for edge in corners.windows(2) {
-            for k in 0..per_edge {
+        for (e, edge) in corners.windows(2).enumerate() {
+            let grid = first_pass.get(e).map_or(&[][..], Vec::as_slice);
+            at.extend_from_slice(grid);
+            if grid.len() < per_edge {
                 // Midpoints of equal pieces: never a corner, never the real axis.
-                let t = (k as f64 + 0.5) / per_edge as f64;
-                let s = edge[0] + (edge[1] - edge[0]) * t;
-                evaluations += 1;
-                let Sample { h, dh, .. } = inner.sample(s, false);
-                let d = dh / h;
-                if h.norm() > 0.0 && d.is_finite() {
-                    points.push((s, d));
-                }
+                at.extend((0..per_edge).map(|k| {
+                    let t = (k as f64 + 0.5) / per_edge as f64;
+                    edge[0] + (edge[1] - edge[0]) * t
+                }));
+            }
+        }
+        let mut cache: HashMap<[u64; 2], Sample> = HashMap::with_capacity(at.len());
+        let sampled: Vec<(Complex64, Sample)> = at
+            .par_iter()
+            .map(|&s| (s, inner.sample(s, false)))
+            .collect();
+        let evaluations = sampled.len() as u64;
+        let mut points: Vec<(Complex64, Complex64)> = Vec::with_capacity(sampled.len());
+        for (s, sample) in sampled {
+            if cache.insert(key(s), sample).is_some() {
+                continue; // a corner shared by two edges
+            }
+            let Sample { h, dh, .. } = sample;
+            let d = dh / h - pole_log_derivative(&poles, s);
+            if h.norm() > 0.0 && d.is_finite() {
+                points.push((s, d));
             }
         }
         let unknowns = degree + 1;
@@ -122,6 +189,9 @@ impl<'a> Detrended<'a> {
                 centre,
                 radius,
                 slope,
+                poles,
+                cache,
+                hits: AtomicU64::new(0),
             }),
             evaluations,
         )
@@ -156,10 +226,99 @@ impl<'a> Detrended<'a> {
         out
     }
 
-    /// The unit factor `e^{-i Im phi(s)}` that a sample of `h` is multiplied by.
-    fn rotation(phi: Complex64) -> Complex64 {
-        Complex64::from_polar(1.0, -phi.im)
+    /// `psi^{(k)}(s)` for `1 <= k <= order`, `psi = phi + log p` (so `g = h e^{-psi}`), at
+    /// index `k - 1`.
+    fn psi_derivatives(&self, s: Complex64, order: usize) -> Vec<Complex64> {
+        let phi = self.phi_derivatives(s, order);
+        let mut out: Vec<Complex64> = phi.into_iter().skip(1).collect();
+        // (d/ds)^k log(s - lambda) = (-1)^(k-1) (k-1)! / (s - lambda)^k.
+        for z in pole_factors(&self.poles, s) {
+            let inv = 1.0 / z;
+            let mut term = inv;
+            let mut factorial = 1.0;
+            for (k, o) in out.iter_mut().enumerate() {
+                *o += term * factorial;
+                term *= -inv;
+                factorial *= (k + 1) as f64;
+            }
+        }
+        out
     }
+
+    /// The unit factor `e^{-i Im psi(s)}` that a sample of `h` is multiplied by: the phase of
+    /// `e^{-phi} / p`, never its modulus.
+    fn rotation(&self, s: Complex64) -> Complex64 {
+        let phi = self.phi_derivatives(s, 0)[0];
+        let mut unit = Complex64::from_polar(1.0, -phi.im);
+        for (k, z) in pole_factors(&self.poles, s).enumerate() {
+            unit *= z.conj() / z.norm();
+            // Renormalise now and then: hundreds of unit factors drift by rounding.
+            if k % 64 == 63 {
+                unit /= unit.norm();
+            }
+        }
+        unit
+    }
+
+    /// Samples of `h` this function served from the fit's cache so far: a count's evaluations
+    /// less these are the evaluations of `h` it cost.
+    pub fn cache_hits(&self) -> u64 {
+        self.hits.load(Ordering::Relaxed)
+    }
+
+    /// How many deflated points (with their conjugates) lie in the closed rectangle `region`:
+    /// the winding of `g` around its boundary plus this is the count of `h`.
+    pub fn poles_inside(&self, region: &Region) -> usize {
+        self.poles
+            .iter()
+            .flat_map(|&p| {
+                let conj = (p.im != 0.0).then(|| p.conj());
+                std::iter::once(p).chain(conj)
+            })
+            .filter(|p| region.contains(*p))
+            .count()
+    }
+
+    /// The number of roots of `h` in the closed symmetric rectangle `[re_min, re_max] x
+    /// [-im_top, im_top]`: the winding of `g` ([`count_roots_symmetric_with_poles`]) plus the
+    /// deflated points inside.
+    ///
+    /// # Errors
+    /// As [`super::argument::count_roots_symmetric`].
+    pub fn count_symmetric(
+        &self,
+        re_min: f64,
+        re_max: f64,
+        im_top: f64,
+        options: &ArgumentOptions,
+    ) -> Result<RootCount, CountError> {
+        count_roots_symmetric_with_poles(self, re_min, re_max, im_top, options, &|region| {
+            self.poles_inside(region)
+        })
+    }
+}
+
+/// The points folded into the closed upper half-plane (a non-real point stands for itself and
+/// its conjugate), non-finite ones dropped.
+fn upper_half(points: &[Complex64]) -> Vec<Complex64> {
+    points
+        .iter()
+        .filter(|p| p.is_finite())
+        .map(|p| if p.im < 0.0 { p.conj() } else { *p })
+        .collect()
+}
+
+/// The linear factors `s - lambda` of `p(s)` (conjugates included).
+fn pole_factors(poles: &[Complex64], s: Complex64) -> impl Iterator<Item = Complex64> + '_ {
+    poles.iter().flat_map(move |&p| {
+        let conj = (p.im != 0.0).then(|| s - p.conj());
+        std::iter::once(s - p).chain(conj)
+    })
+}
+
+/// `p'(s) / p(s)`.
+fn pole_log_derivative(poles: &[Complex64], s: Complex64) -> Complex64 {
+    pole_factors(poles, s).map(|z| 1.0 / z).sum()
 }
 
 /// `sum_k c_k w^k` by Horner's rule.
@@ -186,14 +345,17 @@ impl Characteristic for Detrended<'_> {
         self.inner.delay_type()
     }
 
-    /// `g^{(k)} = sum_j C(k, j) h^{(j)} E^{(k-j)}`, `E = e^{-phi}`, with `E^{(m)} / E` the
-    /// complete Bell polynomial of `-phi', -phi'', ...` (Faa di Bruno), all times
-    /// `e^{-i Im phi}` instead of `E`.
+    /// `g^{(k)} = sum_j C(k, j) h^{(j)} E^{(k-j)}`, `E = e^{-psi}`, with `E^{(m)} / E` the
+    /// complete Bell polynomial of `-psi', -psi'', ...` (Faa di Bruno), all times the unit
+    /// factor of `E` instead of `E`.
     fn derivatives(&self, s: Complex64, order: usize, out: &mut [Complex64]) {
         let mut h = vec![Complex64::new(0.0, 0.0); order + 1];
         self.inner.derivatives(s, order, &mut h);
-        let phi = self.phi_derivatives(s, order + 1);
-        let x: Vec<Complex64> = phi.iter().skip(1).map(|d| -d).collect();
+        let x: Vec<Complex64> = self
+            .psi_derivatives(s, order.max(1))
+            .iter()
+            .map(|d| -d)
+            .collect();
         // bell[m] = E^{(m)} / E: B_{m+1} = sum_{i=0}^{m} C(m, i) B_{m-i} x_{i+1}.
         let mut bell = vec![Complex64::new(1.0, 0.0)];
         for m in 0..order {
@@ -205,7 +367,7 @@ impl Characteristic for Detrended<'_> {
             }
             bell.push(next);
         }
-        let rot = Self::rotation(phi[0]);
+        let rot = self.rotation(s);
         for (k, o) in out.iter_mut().enumerate().take(order + 1) {
             let mut sum = Complex64::new(0.0, 0.0);
             let mut binomial = 1.0;
@@ -230,17 +392,27 @@ impl Characteristic for Detrended<'_> {
     }
 
     fn sample(&self, s: Complex64, with_floor: bool) -> Sample {
+        let cached = self
+            .cache
+            .get(&key(s))
+            .filter(|c| !with_floor || c.floor.is_some());
         let Sample {
             h,
             dh,
             scale,
             floor,
-        } = self.inner.sample(s, with_floor);
-        let phi = self.phi_derivatives(s, 1);
-        let rot = Self::rotation(phi[0]);
+        } = match cached {
+            Some(c) => {
+                self.hits.fetch_add(1, Ordering::Relaxed);
+                *c
+            }
+            None => self.inner.sample(s, with_floor),
+        };
+        let rot = self.rotation(s);
+        let psi1 = self.psi_derivatives(s, 1)[0];
         Sample {
             h: h * rot,
-            dh: (dh - phi[1] * h) * rot,
+            dh: (dh - psi1 * h) * rot,
             scale,
             floor,
         }
@@ -248,20 +420,24 @@ impl Characteristic for Detrended<'_> {
 }
 
 impl<'a> Detrended<'a> {
-    /// `h e^{-phi}` with a given `phi'` (for tests of the promise that any `phi` gives the
-    /// count of `h`).
+    /// `h e^{-phi} / p` with a given `phi'` and deflated points (for tests of the promise that
+    /// any `phi` and any points give the count of `h`).
     #[cfg(test)]
     fn with_slope(
         inner: &'a dyn Characteristic,
         centre: f64,
         radius: f64,
         slope: Vec<f64>,
+        poles: &[Complex64],
     ) -> Self {
         Self {
             inner,
             centre,
             radius,
             slope,
+            poles: upper_half(poles),
+            cache: HashMap::new(),
+            hits: AtomicU64::new(0),
         }
     }
 }
@@ -373,7 +549,7 @@ mod tests {
             let (re_min, re_max, top) = (-0.055, 160.0, 160.0);
             let expected = q.inside(re_min, re_max, top);
             let plain = count_roots_symmetric(&q, re_min, re_max, top, &options).unwrap();
-            let (d, fit_samples) = Detrended::fit(&q, re_min, re_max, top, 24, 112);
+            let (d, fit_samples) = Detrended::fit(&q, re_min, re_max, top, 24, 112, &[]);
             let d = d.expect("a fit");
             let detrended = count_roots_symmetric(&d, re_min, re_max, top, &options).unwrap();
             assert_eq!(plain.count, expected, "trial {trial}");
@@ -397,13 +573,13 @@ mod tests {
         let expected = q.inside(re_min, re_max, top);
         for _ in 0..6 {
             let slope: Vec<f64> = (0..5).map(|_| 40.0 * (rng(&mut seed) - 0.5)).collect();
-            let d = Detrended::with_slope(&q, 12.0, 30.0, slope);
+            let d = Detrended::with_slope(&q, 12.0, 30.0, slope, &[]);
             let c = count_roots_symmetric(&d, re_min, re_max, top, &options).unwrap();
             assert_eq!(c.count, expected);
         }
     }
 
-    /// Derivatives of `h e^{-phi}` against a finite difference of its values.
+    /// Derivatives of `h e^{-phi} / p` against a finite difference of its values.
     #[test]
     fn derivatives_match_finite_differences() {
         let q = crate::quasi_polynomial::QuasiPolynomial::new(
@@ -411,20 +587,23 @@ mod tests {
             vec![vec![2.0, 1.0, 1.0], vec![0.5]],
         )
         .unwrap();
-        let d = Detrended::with_slope(&q, 1.0, 4.0, vec![0.3, -1.2, 0.7, 0.25]);
+        let poles = [Complex64::new(0.5, 2.0), Complex64::new(-0.3, 0.0)];
+        let d = Detrended::with_slope(&q, 1.0, 4.0, vec![0.3, -1.2, 0.7, 0.25], &poles);
         let s = Complex64::new(0.3, 1.7);
         let mut out = [Complex64::new(0.0, 0.0); 3];
         d.derivatives(s, 2, &mut out);
-        // The values are reported times e^{Re phi} (unit factor e^{-i Im phi} only): put the
-        // modulus back to difference g itself.
-        let g = |z: Complex64| {
+        // The values are reported times e^{Re phi} |p| (the unit factor of e^{-phi} / p
+        // only): put the modulus back to difference g itself.
+        let modulus = |z: Complex64| {
             let phi = d.phi_derivatives(z, 0)[0];
-            d.eval(z) * (-phi.re).exp()
+            let p: f64 = pole_factors(&d.poles, z).map(|f| f.norm()).product();
+            (-phi.re).exp() / p
         };
+        let g = |z: Complex64| d.eval(z) * modulus(z);
         let e = 1e-4;
         let fd1 = (g(s + e) - g(s - e)) / (2.0 * e);
         let fd2 = (g(s + e) - 2.0 * g(s) + g(s - e)) / (e * e);
-        let m = (-d.phi_derivatives(s, 0)[0].re).exp();
+        let m = modulus(s);
         assert!((out[0] * m - g(s)).norm() <= 1e-12 * g(s).norm());
         assert!(
             (out[1] * m - fd1).norm() <= 1e-7 * fd1.norm(),
@@ -440,5 +619,160 @@ mod tests {
         );
         let sample = d.sample(s, false);
         assert!((sample.dh - out[1]).norm() <= 1e-12 * out[1].norm());
+    }
+
+    /// Counts the samples taken of a planted function.
+    #[derive(Debug)]
+    struct Counting<'q> {
+        inner: &'q Planted,
+        calls: AtomicU64,
+    }
+
+    impl Characteristic for Counting<'_> {
+        fn degree(&self) -> usize {
+            self.inner.degree()
+        }
+        fn delay_span(&self) -> f64 {
+            0.0
+        }
+        fn max_delay(&self) -> f64 {
+            0.0
+        }
+        fn delay_type(&self) -> DelayType {
+            DelayType::Retarded
+        }
+        fn derivatives(&self, s: Complex64, order: usize, out: &mut [Complex64]) {
+            self.inner.derivatives(s, order, out);
+        }
+        fn scale(&self, _s: Complex64) -> f64 {
+            1.0
+        }
+        fn rounding_floor(&self, _s: Complex64) -> f64 {
+            1e-15
+        }
+        fn modulus_bound(&self, _c: f64) -> f64 {
+            f64::INFINITY
+        }
+        fn sample(&self, s: Complex64, with_floor: bool) -> Sample {
+            self.calls.fetch_add(1, Ordering::Relaxed);
+            self.inner.sample(s, with_floor)
+        }
+    }
+
+    /// Whatever points `p` divides by (near roots, far from them, inside, outside, next to
+    /// an edge) and whatever `phi` is, zeros minus poles plus the poles inside is the count of
+    /// `h`.
+    #[test]
+    fn any_deflated_points_give_the_count_of_h() {
+        let options = ArgumentOptions::default();
+        let mut seed = 19u64;
+        let q = chain_like(60, 20.0, 2, &mut seed);
+        let (re_min, re_max, top) = (-0.055, 25.0, 25.0);
+        let expected = q.inside(re_min, re_max, top);
+        for trial in 0..8 {
+            let mut poles = Vec::new();
+            for r in q.roots.iter().step_by(2 + trial % 3) {
+                // Near a root, at a random distance from 1e-10 to 1e-2.
+                let d = 10f64.powf(-2.0 - 8.0 * (0.5 + 0.5 * rng(&mut seed)));
+                poles.push(*r + Complex64::from_polar(d, 6.3 * rng(&mut seed)));
+            }
+            for _ in 0..10 {
+                poles.push(Complex64::new(
+                    re_min - 1.0 + (re_max - re_min + 2.0) * (0.5 + 0.5 * rng(&mut seed)),
+                    (top + 1.0) * rng(&mut seed),
+                ));
+                // Next to the left edge, on either side.
+                poles.push(Complex64::new(
+                    re_min + 1e-3 * rng(&mut seed),
+                    top * (0.5 + 0.5 * rng(&mut seed)),
+                ));
+            }
+            poles.push(Complex64::new(3.0 + trial as f64, 0.0)); // a real point inside
+            let slope: Vec<f64> = (0..3).map(|_| 10.0 * rng(&mut seed)).collect();
+            let d = Detrended::with_slope(&q, 12.0, 30.0, slope, &poles);
+            let c = d.count_symmetric(re_min, re_max, top, &options).unwrap();
+            let region = c.region;
+            assert_eq!(
+                c.count,
+                q.inside(region.re_min, region.re_max, region.im_max)
+            );
+            assert_eq!(c.count, expected, "trial {trial}");
+        }
+    }
+
+    /// Dividing by approximations of the roots next to the counted line saves the samples
+    /// that resolve them; the count stays the planted one.
+    #[test]
+    fn deflating_the_roots_next_to_the_line_saves_samples() {
+        let options = ArgumentOptions::default();
+        let mut seed = 23u64;
+        let (re_min, re_max, top) = (-1e-3, 40.0, 40.0);
+        // Modes 1e-5 to 1e-4 from the line on both sides, as a lightly damped chain's low
+        // modes, then better damped ones.
+        let mut roots: Vec<Complex64> = (0..30)
+            .map(|k| {
+                let side = if k % 3 == 0 { 1.0 } else { -1.0 };
+                let d = 1e-5 * (1.0 + 9.0 * (0.5 + 0.5 * rng(&mut seed)));
+                Complex64::new(re_min + side * d, 0.6 * (k as f64 + 0.5))
+            })
+            .collect();
+        roots.extend((0..40).map(|k| Complex64::new(-0.5 - 0.1 * k as f64, 0.9 * k as f64 + 0.3)));
+        let q = Planted { roots };
+        let expected = q.inside(re_min, re_max, top);
+        let (plain, plain_fit) = Detrended::fit(&q, re_min, re_max, top, 8, 32, &[]);
+        let plain = plain.expect("a fit");
+        let plain_count = plain
+            .count_symmetric(re_min, re_max, top, &options)
+            .unwrap();
+        let approximations: Vec<Complex64> = q
+            .roots
+            .iter()
+            .map(|r| *r + Complex64::from_polar(1e-11, 6.3 * rng(&mut seed)))
+            .collect();
+        let (deflated, deflated_fit) =
+            Detrended::fit(&q, re_min, re_max, top, 8, 32, &approximations);
+        let deflated = deflated.expect("a fit");
+        let deflated_count = deflated
+            .count_symmetric(re_min, re_max, top, &options)
+            .unwrap();
+        assert_eq!(plain_count.count, expected);
+        assert_eq!(deflated_count.count, expected);
+        let cost = |c: &RootCount, d: &Detrended, fit: u64| c.evaluations - d.cache_hits() + fit;
+        assert!(
+            4 * cost(&deflated_count, &deflated, deflated_fit)
+                < cost(&plain_count, &plain, plain_fit),
+            "{} vs {}",
+            cost(&deflated_count, &deflated, deflated_fit),
+            cost(&plain_count, &plain, plain_fit)
+        );
+    }
+
+    /// The fit samples the count's first pass: the count takes every one of those points from
+    /// the cache, and evaluates `h` only where it refines.
+    #[test]
+    fn the_count_reads_its_first_pass_from_the_fit() {
+        let options = ArgumentOptions::default();
+        let mut seed = 29u64;
+        let planted = chain_like(40, 20.0, 1, &mut seed);
+        let q = Counting {
+            inner: &planted,
+            calls: AtomicU64::new(0),
+        };
+        let (re_min, re_max, top) = (-0.055, 25.0, 25.0);
+        let (d, fit_samples) = Detrended::fit(&q, re_min, re_max, top, 6, 24, &[]);
+        let d = d.expect("a fit");
+        assert_eq!(q.calls.load(Ordering::Relaxed), fit_samples);
+        let c = d.count_symmetric(re_min, re_max, top, &options).unwrap();
+        assert!(c.notes.is_empty(), "no edge moved");
+        let first_pass: usize = symmetric_first_pass(0.0, re_min, re_max, top, 1000)
+            .iter()
+            .map(Vec::len)
+            .sum();
+        assert!(d.cache_hits() >= first_pass as u64);
+        assert_eq!(
+            q.calls.load(Ordering::Relaxed) - fit_samples,
+            c.evaluations - d.cache_hits()
+        );
+        assert_eq!(c.count, planted.inside(re_min, re_max, top));
     }
 }
