@@ -395,6 +395,17 @@ impl BandedLu {
 
     /// Solves `(P_r^{-1} L U) x = b` in place (the permuted system).
     pub fn solve(&self, b: &mut [Complex64]) {
+        self.solve_interleaved::<1>(b);
+    }
+
+    /// Solves for two right-hand sides in one pass over the factors: `b[2 i + r]` is entry
+    /// `i` of right-hand side `r`.
+    pub fn solve_two(&self, b: &mut [Complex64]) {
+        self.solve_interleaved::<2>(b);
+    }
+
+    /// Solves for `R` right-hand sides stored interleaved (`b[R i + r]`).
+    fn solve_interleaved<const R: usize>(&self, b: &mut [Complex64]) {
         let (n, kl) = (self.n, self.kl);
         let kv = kl + self.ku;
         let ld = self.ld();
@@ -402,26 +413,37 @@ impl BandedLu {
         for j in 0..n {
             let p = self.pivots[j];
             if p != j {
-                b.swap(p, j);
+                for r in 0..R {
+                    b.swap(R * p + r, R * j + r);
+                }
             }
-            let bj = b[j];
+            let mut bj = [Complex64::new(0.0, 0.0); R];
+            bj.copy_from_slice(&b[R * j..R * j + R]);
             let km = kl.min(n - 1 - j);
             let col = j * ld + kv;
-            for (x, l) in b[j + 1..j + 1 + km]
-                .iter_mut()
+            for (x, l) in b[R * (j + 1)..R * (j + 1 + km)]
+                .chunks_exact_mut(R)
                 .zip(&ab[col + 1..col + 1 + km])
             {
-                *x -= l * bj;
+                for (xr, br) in x.iter_mut().zip(&bj) {
+                    *xr -= l * br;
+                }
             }
         }
         for j in (0..n).rev() {
-            b[j] *= self.inverse_pivots[j];
-            let bj = b[j];
+            let inv = self.inverse_pivots[j];
+            let mut bj = [Complex64::new(0.0, 0.0); R];
+            for (o, x) in bj.iter_mut().zip(&mut b[R * j..R * j + R]) {
+                *x *= inv;
+                *o = *x;
+            }
             let top = j.min(kv);
             // Column j of U above the diagonal: rows j - top..j at j ld + kv - top...
             let column = &ab[j * ld + kv - top..j * ld + kv];
-            for (x, u) in b[j - top..j].iter_mut().zip(column) {
-                *x -= u * bj;
+            for (x, u) in b[R * (j - top)..R * j].chunks_exact_mut(R).zip(column) {
+                for (xr, br) in x.iter_mut().zip(&bj) {
+                    *xr -= u * br;
+                }
             }
         }
     }

@@ -485,6 +485,26 @@ impl SparseLuFactor {
         self.solve(rhs, false)
     }
 
+    /// Solves `M x = a` and `M y = b` in place, in one pass over banded factors; false as
+    /// [`Self::solve_in_place`] when either solution is not finite.
+    pub fn solve_two_in_place(&self, a: &mut [Complex64], b: &mut [Complex64]) -> bool {
+        if self.singular {
+            return false;
+        }
+        let Numeric::Banded { lu, band } = &self.numeric else {
+            return self.solve(a, false) && self.solve(b, false);
+        };
+        // (P M P^T) (P x) = P b, both right-hand sides interleaved.
+        let perm = &band.order.perm;
+        let mut y: Vec<Complex64> = perm.iter().flat_map(|&old| [a[old], b[old]]).collect();
+        lu.solve_two(&mut y);
+        for (new, &old) in perm.iter().enumerate() {
+            a[old] = y[2 * new];
+            b[old] = y[2 * new + 1];
+        }
+        a.iter().chain(b.iter()).all(|z| z.is_finite())
+    }
+
     /// Solves `M^T x = b` (transpose, not conjugate) in place; false as [`Self::solve_in_place`].
     pub fn solve_transpose_in_place(&self, rhs: &mut [Complex64]) -> bool {
         self.solve(rhs, true)
@@ -505,10 +525,23 @@ impl SparseLuFactor {
         }
         let n = self.n;
         let mut x = vec![Complex64::new(1.0 / n as f64, 0.0); n];
+        // Higham's extra test vector with alternating, growing entries guards against the
+        // (rare) matrices on which the iteration stalls at a poor estimate; it is solved with
+        // the first iterate.
+        let mut alt: Vec<Complex64> = (0..n)
+            .map(|i| {
+                let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+                Complex64::new(sign * (1.0 + i as f64 / (n.max(2) - 1) as f64), 0.0)
+            })
+            .collect();
+        let alt_solved = self.solve_two_in_place(&mut x, &mut alt);
+        if !x.iter().all(|z| z.is_finite()) {
+            return f64::INFINITY;
+        }
         let mut estimate = 0.0;
         let mut last_j = usize::MAX;
-        for _ in 0..iterations.max(1) {
-            if !self.solve_in_place(&mut x) {
+        for iteration in 0..iterations.max(1) {
+            if iteration > 0 && !self.solve_in_place(&mut x) {
                 return f64::INFINITY;
             }
             let norm: f64 = x.iter().map(|z| modulus(*z)).sum();
@@ -550,15 +583,7 @@ impl SparseLuFactor {
             x.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
             x[j] = Complex64::new(1.0, 0.0);
         }
-        // Higham's extra test vector with alternating, growing entries guards against the
-        // (rare) matrices on which the iteration stalls at a poor estimate.
-        let mut alt: Vec<Complex64> = (0..n)
-            .map(|i| {
-                let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
-                Complex64::new(sign * (1.0 + i as f64 / (n.max(2) - 1) as f64), 0.0)
-            })
-            .collect();
-        if self.solve_in_place(&mut alt) {
+        if alt_solved {
             let alt_norm = 2.0 * alt.iter().map(|z| modulus(*z)).sum::<f64>() / (3.0 * n as f64);
             estimate = estimate.max(alt_norm);
         }
@@ -711,8 +736,30 @@ mod tests {
                     "n = {n}, transpose {transpose}"
                 );
             }
+            // Two right-hand sides at once (one pass on the banded path): the single solves.
+            let c: Vec<Complex64> = (0..n).map(|i| Complex64::new(i as f64, -2.0)).collect();
+            for f in [&fb, &fg] {
+                let (mut x, mut y) = (b.clone(), c.clone());
+                assert!(f.solve_two_in_place(&mut x, &mut y));
+                let (mut x1, mut y1) = (b.clone(), c.clone());
+                assert!(f.solve_in_place(&mut x1) && f.solve_in_place(&mut y1));
+                for (u, v) in x.iter().chain(&y).zip(x1.iter().chain(&y1)) {
+                    assert!((u - v).norm() <= 1e-13 * (1.0 + v.norm()), "n = {n}");
+                }
+            }
             let (eb, eg) = (fb.inverse_norm_1_estimate(), fg.inverse_norm_1_estimate());
             assert!((eb - eg).abs() <= 1e-8 * eg, "n = {n}: {eb} vs {eg}");
+            // Against the exact ||M^{-1}||_1: a lower bound, within a small factor.
+            let inverse = m.clone().try_inverse().unwrap();
+            let exact = (0..n)
+                .map(|j| inverse.column(j).iter().map(|z| z.norm()).sum::<f64>())
+                .fold(0.0, f64::max);
+            for e in [eb, fb.inverse_norm_1_estimate_with(1)] {
+                assert!(
+                    e <= exact * (1.0 + 1e-10) && e >= exact / 10.0,
+                    "n = {n}: {e} vs {exact}"
+                );
+            }
             assert!(fb.max_column_count() <= kl + ku + 1);
         }
         // A zero matrix on a banded pattern is singular on the banded path too.

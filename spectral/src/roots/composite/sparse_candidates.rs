@@ -242,11 +242,16 @@ pub(crate) fn polish_and_verify(
         let step = dot(&u, &v) / denom;
         s -= step;
         v = x.iter().map(|z| z / denom).collect();
+        let previous_step = last_step;
         last_step = step.norm();
         if !s.is_finite() {
             return None;
         }
-        if last_step <= 1e-14 * (1.0 + s.norm()) {
+        // Converged, or stalled at the rounding level (the steps no longer halve once
+        // they are below 1e-10 relative: quadratic convergence is over).
+        if last_step <= 1e-14 * (1.0 + s.norm())
+            || (last_step <= 1e-10 * (1.0 + s.norm()) && last_step > 0.5 * previous_step)
+        {
             break;
         }
     }
