@@ -423,7 +423,7 @@ pub fn rightmost_with_guesses(
                 rect.re_max,
                 rect.im_max,
                 degree,
-                2 * degree + 16,
+                degree + 8,
                 &poles,
             );
             stats.evaluations += evaluations;
@@ -567,9 +567,9 @@ fn abscissa_interval(inside: &[Root], top: Root) -> (f64, f64) {
     (a, (hi - a).max(a - lo).max(0.0))
 }
 
-/// Degree of the detrending polynomial for `n` states: its fit needs `2 degree + 16` samples
-/// per edge besides the count's first pass, a small fraction of the `~6 n` a count of `h`
-/// itself takes (measured on the torsional chains: docs/performance.md); 32 suffices up to
+/// Degree of the detrending polynomial for `n` states: its fit takes the count's first pass
+/// and `degree + 8` more samples on an edge where that pass has fewer, a small fraction of the
+/// `~6 n` a count of `h` itself takes (measured on the torsional chains: docs/performance.md); 32 suffices up to
 /// thousands of states.
 fn detrend_degree(n: usize) -> usize {
     (n / 16).clamp(2, 32)
