@@ -246,31 +246,10 @@ impl BandedLu {
         let mut ju = 0usize;
         let full = n.saturating_sub(KL);
         for j in 0..full {
-            let col = at(j, j);
-            let ab = &mut self.ab;
-            let column: &[Complex64; KL] = ab[col + 1..col + 1 + KL].try_into().ok()?;
-            let mut p = 0usize;
-            let mut best = ab[col].norm_sqr();
-            for (r, a) in column.iter().enumerate() {
-                let a = a.norm_sqr();
-                if a > best {
-                    best = a;
-                    p = r + 1;
-                }
-            }
-            self.pivots[j] = j + p;
-            if ab[col + p] == Complex64::new(0.0, 0.0) {
+            let Some((col, inv)) = self.pivot_column(j, KL, &mut ju) else {
                 return Some(j);
-            }
-            ju = ju.max((j + ku + p).min(n - 1));
-            if p != 0 {
-                for c in j..=ju {
-                    ab.swap(at(j, c), at(j + p, c));
-                }
-            }
-            let pivot = ab[col];
-            let inv = reciprocal(pivot);
-            self.inverse_pivots[j] = inv;
+            };
+            let ab = &mut self.ab;
             let mut multipliers = [Complex64::new(0.0, 0.0); KL];
             {
                 let column: &mut [Complex64; KL] =
@@ -293,6 +272,39 @@ impl BandedLu {
         self.factor_from(full, ju)
     }
 
+    /// Step `j`'s pivot: the largest of the `km + 1` entries on and below the diagonal of column
+    /// `j`, its row swapped with row `j` over the columns `j..=ju` (`ju` grown to the last
+    /// column the row operations touch); `None` when it is exactly zero, else the diagonal's
+    /// storage index and `1 / u_jj`.
+    fn pivot_column(&mut self, j: usize, km: usize, ju: &mut usize) -> Option<(usize, Complex64)> {
+        let (n, ku, kv, ld) = (self.n, self.ku, self.kl + self.ku, self.ld());
+        let at = |i: usize, c: usize| c * (ld - 1) + kv + i;
+        let ab = &mut self.ab;
+        let col = at(j, j);
+        let mut p = 0usize;
+        let mut best = ab[col].norm_sqr();
+        for (r, a) in ab[col + 1..=col + km].iter().enumerate() {
+            let a = a.norm_sqr();
+            if a > best {
+                best = a;
+                p = r + 1;
+            }
+        }
+        self.pivots[j] = j + p;
+        if ab[col + p] == Complex64::new(0.0, 0.0) {
+            return None;
+        }
+        *ju = (*ju).max((j + ku + p).min(n - 1));
+        if p != 0 {
+            for c in j..=*ju {
+                ab.swap(at(j, c), at(j + p, c));
+            }
+        }
+        let inv = reciprocal(ab[col]);
+        self.inverse_pivots[j] = inv;
+        Some((col, inv))
+    }
+
     /// [`Self::factor`] for any `kl`.
     fn factor_general(&mut self) -> Option<usize> {
         self.factor_from(0, 0)
@@ -303,7 +315,6 @@ impl BandedLu {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let kv = kl + ku;
         let ld = self.ld();
-        let ab = &mut self.ab;
         // Entry (i, c) sits at c (ld - 1) + kv + i: along a row, columns are ld - 1 apart.
         let at = |i: usize, c: usize| c * (ld - 1) + kv + i;
         let mut multipliers = vec![Complex64::new(0.0, 0.0); kl];
@@ -311,30 +322,10 @@ impl BandedLu {
         let mut ju = ju;
         for j in start..n {
             let km = kl.min(n - 1 - j);
-            // Pivot: the largest entry on or below the diagonal of column j.
-            let col = at(j, j);
-            let mut p = 0usize;
-            let mut best = ab[col].norm_sqr();
-            for r in 1..=km {
-                let a = ab[col + r].norm_sqr();
-                if a > best {
-                    best = a;
-                    p = r;
-                }
-            }
-            self.pivots[j] = j + p;
-            if ab[col + p] == Complex64::new(0.0, 0.0) {
+            let Some((col, inv)) = self.pivot_column(j, km, &mut ju) else {
                 return Some(j);
-            }
-            ju = ju.max((j + ku + p).min(n - 1));
-            if p != 0 {
-                // Swap rows j and j + p over columns j..=ju.
-                for c in j..=ju {
-                    ab.swap(at(j, c), at(j + p, c));
-                }
-            }
-            let inv = reciprocal(ab[col]);
-            self.inverse_pivots[j] = inv;
+            };
+            let ab = &mut self.ab;
             if km > 0 {
                 for (r, l) in multipliers[..km].iter_mut().enumerate() {
                     ab[col + 1 + r] *= inv;

@@ -121,6 +121,9 @@ impl<'a> Detrended<'a> {
                 }));
             }
         }
+        // A corner is the last point of one edge and the first of the next: sample it once.
+        let mut seen = std::collections::HashSet::with_capacity(at.len());
+        at.retain(|&s| seen.insert(key(s)));
         let mut cache: HashMap<[u64; 2], Sample> = HashMap::with_capacity(at.len());
         let sampled: Vec<(Complex64, Sample)> = at
             .par_iter()
@@ -129,9 +132,7 @@ impl<'a> Detrended<'a> {
         let evaluations = sampled.len() as u64;
         let mut points: Vec<(Complex64, Complex64)> = Vec::with_capacity(sampled.len());
         for (s, sample) in sampled {
-            if cache.insert(key(s), sample).is_some() {
-                continue; // a corner shared by two edges
-            }
+            cache.insert(key(s), sample);
             let Sample { h, dh, .. } = sample;
             let d = dh / h - pole_log_derivative(&poles, s);
             if h.norm() > 0.0 && d.is_finite() {
@@ -448,13 +449,21 @@ mod tests {
     use crate::roots::kernels::argument::{count_roots_symmetric, ArgumentOptions};
 
     /// `h(s) = prod_j (s - lambda_j)(s - conj lambda_j)`, evaluated in logarithms: any number
-    /// of roots, known by construction.
+    /// of roots, known by construction; counts its evaluations.
     #[derive(Debug)]
     struct Planted {
         roots: Vec<Complex64>,
+        calls: AtomicU64,
     }
 
     impl Planted {
+        fn new(roots: Vec<Complex64>) -> Self {
+            Self {
+                roots,
+                calls: AtomicU64::new(0),
+            }
+        }
+
         fn log_and_derivative(&self, s: Complex64) -> (f64, Complex64, Complex64) {
             let mut ln_abs = 0.0;
             let mut phase = Complex64::new(1.0, 0.0);
@@ -494,6 +503,7 @@ mod tests {
         }
         /// Scaled by `|h(s)|` (only the value and the first derivative are needed here).
         fn derivatives(&self, s: Complex64, order: usize, out: &mut [Complex64]) {
+            self.calls.fetch_add(1, Ordering::Relaxed);
             let (_, phase, d) = self.log_and_derivative(s);
             out[0] = phase;
             if order >= 1 {
@@ -533,7 +543,7 @@ mod tests {
                 0.1 + top * rng(seed),
             ));
         }
-        Planted { roots }
+        Planted::new(roots)
     }
 
     /// The count of the detrended function is the planted count, and it takes a fraction of
@@ -621,44 +631,6 @@ mod tests {
         assert!((sample.dh - out[1]).norm() <= 1e-12 * out[1].norm());
     }
 
-    /// Counts the samples taken of a planted function.
-    #[derive(Debug)]
-    struct Counting<'q> {
-        inner: &'q Planted,
-        calls: AtomicU64,
-    }
-
-    impl Characteristic for Counting<'_> {
-        fn degree(&self) -> usize {
-            self.inner.degree()
-        }
-        fn delay_span(&self) -> f64 {
-            0.0
-        }
-        fn max_delay(&self) -> f64 {
-            0.0
-        }
-        fn delay_type(&self) -> DelayType {
-            DelayType::Retarded
-        }
-        fn derivatives(&self, s: Complex64, order: usize, out: &mut [Complex64]) {
-            self.inner.derivatives(s, order, out);
-        }
-        fn scale(&self, _s: Complex64) -> f64 {
-            1.0
-        }
-        fn rounding_floor(&self, _s: Complex64) -> f64 {
-            1e-15
-        }
-        fn modulus_bound(&self, _c: f64) -> f64 {
-            f64::INFINITY
-        }
-        fn sample(&self, s: Complex64, with_floor: bool) -> Sample {
-            self.calls.fetch_add(1, Ordering::Relaxed);
-            self.inner.sample(s, with_floor)
-        }
-    }
-
     /// Whatever points `p` divides by (near roots, far from them, inside, outside, next to
     /// an edge) and whatever `phi` is, zeros minus poles plus the poles inside is the count of
     /// `h`.
@@ -717,7 +689,7 @@ mod tests {
             })
             .collect();
         roots.extend((0..40).map(|k| Complex64::new(-0.5 - 0.1 * k as f64, 0.9 * k as f64 + 0.3)));
-        let q = Planted { roots };
+        let q = Planted::new(roots);
         let expected = q.inside(re_min, re_max, top);
         let (plain, plain_fit) = Detrended::fit(&q, re_min, re_max, top, 8, 32, &[]);
         let plain = plain.expect("a fit");
@@ -753,11 +725,7 @@ mod tests {
     fn the_count_reads_its_first_pass_from_the_fit() {
         let options = ArgumentOptions::default();
         let mut seed = 29u64;
-        let planted = chain_like(40, 20.0, 1, &mut seed);
-        let q = Counting {
-            inner: &planted,
-            calls: AtomicU64::new(0),
-        };
+        let q = chain_like(40, 20.0, 1, &mut seed);
         let (re_min, re_max, top) = (-0.055, 25.0, 25.0);
         let (d, fit_samples) = Detrended::fit(&q, re_min, re_max, top, 6, 24, &[]);
         let d = d.expect("a fit");
@@ -773,6 +741,6 @@ mod tests {
             q.calls.load(Ordering::Relaxed) - fit_samples,
             c.evaluations - d.cache_hits()
         );
-        assert_eq!(c.count, planted.inside(re_min, re_max, top));
+        assert_eq!(c.count, q.inside(re_min, re_max, top));
     }
 }
