@@ -361,6 +361,79 @@ fn binomial(n: usize, k: usize) -> f64 {
 /// followed by the exponents of `z_1..z_K`.
 type EntryTerms = Vec<(Vec<u8>, f64)>;
 
+/// Upper bounds on the numerical ranges of a system's matrices, which bound where its roots
+/// can lie ([`NumericalRange::root_box`]).
+///
+/// With `S` and `K` the symmetric and skew parts of `A0`: `mu >= lambda_max(S)` (the
+/// logarithmic 2-norm of `A0`), `skew >= ||K||_2`, and `norms[k] >= ||A_k||_2`. Each is the
+/// computed eigenvalue or singular value plus `64 n eps ||.||_F`, more than the backward error
+/// of the symmetric eigensolver and the SVD (Golub & Van Loan, *Matrix Computations*, 4th ed.,
+/// sec. 8.3 and 8.6), so the bounds hold for the exact matrices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NumericalRange {
+    /// `>= lambda_max((A0 + A0^T) / 2)`.
+    pub mu: f64,
+    /// `>= ||(A0 - A0^T) / 2||_2`.
+    pub skew: f64,
+    /// `>= ||A_k||_2`, one per delayed term.
+    pub norms: Vec<f64>,
+}
+
+impl NumericalRange {
+    /// The bounds of `system` (cubic in its dimension).
+    pub fn of(system: &LinearDelaySystem) -> Self {
+        let n = system.dim();
+        let margin = |m: &DMatrix<f64>| 64.0 * n as f64 * f64::EPSILON * m.norm();
+        let a0 = system.a0();
+        let sym = (a0 + a0.transpose()) * 0.5;
+        let skw = (a0 - a0.transpose()) * 0.5;
+        let mu = sym
+            .clone()
+            .symmetric_eigen()
+            .eigenvalues
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+            + margin(&sym);
+        let two_norm =
+            |m: &DMatrix<f64>| m.singular_values().iter().copied().fold(0.0, f64::max) + margin(m);
+        Self {
+            mu,
+            skew: two_norm(&skw),
+            norms: system
+                .delayed()
+                .iter()
+                .map(|t| two_norm(&t.matrix))
+                .collect(),
+        }
+    }
+
+    /// `(x, y)` such that every root `s` with `Re s >= c` has `Re s <= x` and `|Im s| <= y`.
+    ///
+    /// A root has `M(s) v = 0` for a unit `v`, so `s = v* A0 v + sum_k e^{-s tau_k} v* A_k v`:
+    /// `Re v* A0 v <= mu`, `|Im v* A0 v| <= ||K||_2`, `|v* A_k v| <= ||A_k||_2` and
+    /// `|e^{-s tau_k}| <= e^{-c tau_k}` (the numerical range: Horn & Johnson, *Topics in Matrix
+    /// Analysis*, 1991, ch. 1). Infinite when an exponential overflows.
+    pub fn root_box(&self, system: &LinearDelaySystem, c: f64) -> (f64, f64) {
+        let delayed: f64 = self
+            .norms
+            .iter()
+            .zip(system.delayed())
+            .map(|(n, t)| {
+                if *n == 0.0 {
+                    0.0
+                } else {
+                    n * (-c * t.tau).exp()
+                }
+            })
+            .sum();
+        let x = self.mu + delayed;
+        let y = self.skew + delayed;
+        let up = |v: f64| v + 4.0 * f64::EPSILON * v.abs();
+        (up(x), up(y))
+    }
+}
+
 fn inf_norm(m: &DMatrix<f64>) -> f64 {
     m.row_iter()
         .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())

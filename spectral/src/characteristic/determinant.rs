@@ -87,8 +87,11 @@ impl Determinant {
         } else {
             1.0
         };
-        let adj_norm = match lu.try_inverse() {
-            Some(inv) if det != Complex64::new(0.0, 0.0) && det.is_finite() => {
+        let inverse = lu
+            .try_inverse()
+            .filter(|_| det != Complex64::new(0.0, 0.0) && det.is_finite());
+        let adj_norm = match &inverse {
+            Some(inv) => {
                 let d = det.norm();
                 (0..n)
                     .map(|j| inv.column(j).iter().map(|z| z.norm()).sum::<f64>() * d)
@@ -108,6 +111,7 @@ impl Determinant {
         let floor = 8.0 * n as f64 * f64::EPSILON * rho * phase * scale;
         Factorised {
             lu,
+            inverse,
             det,
             scale,
             floor,
@@ -165,6 +169,8 @@ impl Determinant {
 /// One factorisation of `M(s)` and what is read off it.
 struct Factorised {
     lu: nalgebra::linalg::LU<Complex64, nalgebra::Dyn, nalgebra::Dyn>,
+    /// `M(s)^{-1}`, `None` when `M(s)` is singular to working precision.
+    inverse: Option<DMatrix<Complex64>>,
     det: Complex64,
     scale: f64,
     floor: f64,
@@ -241,8 +247,17 @@ impl Characteristic for Determinant {
 
     fn sample(&self, s: Complex64, _with_floor: bool) -> Sample {
         let f = self.factorised(s);
-        let dh = match f.lu.solve(&self.system.characteristic_matrix_derivative(s)) {
-            Some(x) => f.det * x.trace(),
+        // (det M)' = det M tr(M^{-1} M') (Jacobi's formula), the trace from the inverse the
+        // scale needs anyway: sum_ij (M^{-1})_ij M'_ji, no further solve.
+        let inverse_trace = f.inverse.as_ref().map(|inv| {
+            inv.component_mul(&self.system.characteristic_matrix_derivative(s).transpose())
+                .sum()
+        });
+        let dh = match inverse_trace.or_else(|| {
+            f.lu.solve(&self.system.characteristic_matrix_derivative(s))
+                .map(|x| x.trace())
+        }) {
+            Some(t) => f.det * t,
             None => {
                 let mut d = [Complex64::new(0.0, 0.0); 2];
                 self.cauchy_derivatives(s, 1, 1, &mut d);

@@ -6,7 +6,7 @@ use nalgebra::DMatrix;
 use super::exact_zero;
 use crate::characteristic::{Characteristic, Determinant};
 use crate::error::SpectralError;
-use crate::linear_system::{DelayedTerm, LinearDelaySystem, MAX_EXPANSION_DIM};
+use crate::linear_system::{DelayedTerm, LinearDelaySystem, NumericalRange, MAX_EXPANSION_DIM};
 use crate::quasi_polynomial::{DelayType, ErrorModel, QuasiPolynomial};
 use crate::sparse::{SparseDelaySystem, SparseDeterminant};
 
@@ -26,6 +26,8 @@ pub struct Problem {
     companion: std::sync::OnceLock<Option<LinearDelaySystem>>,
     /// A model's proof that `s = 0` is an exact root ([`Problem::with_exact_zero_root`]).
     known_zero_root: Option<String>,
+    /// The numerical-range bounds of the system, computed on first use ([`Problem::root_box`]).
+    numerical_range: std::sync::OnceLock<Option<NumericalRange>>,
 }
 
 /// The characteristic function a [`Problem`] holds.
@@ -35,6 +37,9 @@ enum Function {
     Determinant(Determinant),
     Sparse(Box<SparseDeterminant>),
 }
+
+/// Largest system whose numerical-range bounds [`Problem::root_box`] computes.
+pub const MAX_NUMERICAL_RANGE_DIM: usize = 512;
 
 /// Largest companion system built for a quasi-polynomial problem, in matrix entries summed
 /// over its matrices (8 bytes each): 32 million, 256 MB.
@@ -81,6 +86,7 @@ impl Problem {
             given_system: Some(system),
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
+            numerical_range: std::sync::OnceLock::new(),
         }
     }
 
@@ -96,6 +102,7 @@ impl Problem {
             given_system: Some(system),
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
+            numerical_range: std::sync::OnceLock::new(),
         }
     }
 
@@ -109,6 +116,7 @@ impl Problem {
             given_system: None,
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
+            numerical_range: std::sync::OnceLock::new(),
         }
     }
 
@@ -126,6 +134,7 @@ impl Problem {
             given_system: None,
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
+            numerical_range: std::sync::OnceLock::new(),
         })
     }
 
@@ -201,6 +210,18 @@ impl Problem {
             Some(sys) => exact_zero::exact_zero_root(None, Some(sys)),
             None => exact_zero::exact_zero_root(self.quasi_polynomial(), None),
         }
+    }
+
+    /// `(x, y)` such that every root with `Re s >= c` has `Re s <= x` and `|Im s| <= y`, from
+    /// the numerical ranges of the system's matrices ([`NumericalRange::root_box`]); `None`
+    /// without a system or above [`MAX_NUMERICAL_RANGE_DIM`] states (the bounds cost an SVD per
+    /// matrix).
+    pub fn root_box(&self, c: f64) -> Option<(f64, f64)> {
+        let sys = self.system()?;
+        self.numerical_range
+            .get_or_init(|| (sys.dim() <= MAX_NUMERICAL_RANGE_DIM).then(|| NumericalRange::of(sys)))
+            .as_ref()
+            .map(|r| r.root_box(sys, c))
     }
 
     /// Retarded, neutral or advanced.

@@ -10,7 +10,12 @@
 //! `d r^n = sum_i b_i r^i` (Cauchy's bound). For a linear system also
 //! `|s| <= ||A0|| + sum_k ||A_k|| e^{-c tau_k}` (from `s v = (A0 + sum_k A_k e^{-s tau_k}) v`);
 //! the smaller of the two is used. So every root with `Re s >= c` lies in the rectangle
-//! `[c, R] x [-R, R]`.
+//! `[c, R] x [-R, R]`. For a linear system the numerical ranges also bound the real and the
+//! imaginary part apart: `Re s <= mu(A0) + sum_k ||A_k||_2 e^{-c tau_k}` and
+//! `|Im s| <= ||(A0 - A0^T)/2||_2 + sum_k ||A_k||_2 e^{-c tau_k}` (`mu` the logarithmic
+//! 2-norm; [`crate::linear_system::NumericalRange`]), and the rectangle is
+//! `[c, min(R, x)] x [-min(R, y), min(R, y)]`: for dense systems whose matrices are not
+//! dominated by a few large entries, a box a third as long as `R` on each side.
 //!
 //! # The algorithm
 //! 1. Candidates: Newton from the guesses (when given, e.g. the previous point of a sweep), else
@@ -325,6 +330,7 @@ pub fn rightmost_with_guesses(
         probes: 0,
         sparse_rounds: 0,
         eigenvalues: Vec::new(),
+        pending: Vec::new(),
     };
     let mut last_rect: Option<Region> = None;
     loop {
@@ -402,19 +408,27 @@ pub fn rightmost_with_guesses(
             .filter(|r| r.value.re - r.error >= c)
             .map(|r| (r.value.re + r.error).max(r.value.im + r.error))
             .fold(c + 1e-3, f64::max);
-        let top = (bound * (1.0 + 1e-6) + 1e-6).max(reach + 0.1 * (1.0 + a_max.abs()));
+        // The numerical ranges bound the real and imaginary parts separately, often far inside
+        // the modulus bound (module docs).
+        let (x_bound, y_bound) = problem
+            .root_box(c)
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .map_or((bound, bound), |(x, y)| (x.min(bound), y.min(bound)));
+        let widen = |b: f64| (b * (1.0 + 1e-6) + 1e-6).max(reach + 0.1 * (1.0 + a_max.abs()));
         let rect = Region {
             re_min: c,
-            re_max: top.max(c + 1e-3),
+            re_max: widen(x_bound).max(c + 1e-3),
             im_min: 0.0,
-            im_max: top,
+            im_max: widen(y_bound),
         };
         // Large sparse systems: count h e^{-phi} / p instead of h (the same count once the
         // zeros of p inside are added back; phi' fitted to h'/h - p'/p on the contour, so the
         // sampled phase turns a few times instead of about n/2 times, and p's zeros, the
         // eigenvalues the Krylov run found, take the roots next to the line out of the step
         // control: kernels::detrend).
-        let detrended = if problem.sparse_determinant().is_some() {
+        let detrended = if problem.sparse_determinant().is_some()
+            || (problem.quasi_polynomial().is_none() && problem.system().is_some())
+        {
             let degree = detrend_degree(q.degree());
             let poles = more.poles(&candidates);
             let (d, evaluations) = Detrended::fit(
@@ -624,6 +638,8 @@ struct MoreCandidates {
     sparse_rounds: usize,
     /// For a sparse problem: the eigenvalues of the collocation the shifts found.
     eigenvalues: Vec<Complex64>,
+    /// Eigenvalues of the last collocation left of the window polished first.
+    pending: Vec<Complex64>,
 }
 
 impl MoreCandidates {
@@ -669,6 +685,19 @@ impl MoreCandidates {
             *candidates = dedup_roots(std::mem::take(candidates));
             return Ok(round.shifts > 0);
         }
+        if !self.pending.is_empty() {
+            let starts = std::mem::take(&mut self.pending);
+            let (p, s) = polish_all(q, &starts, &options.newton);
+            stats.absorb(&s);
+            notes.push(format!(
+                "collocation: the {} further starts polished, {} converged",
+                starts.len(),
+                p.len()
+            ));
+            candidates.extend(p.into_iter().map(|(_, r)| fold(r)));
+            *candidates = dedup_roots(std::mem::take(candidates));
+            return Ok(true);
+        }
         if let Some(sys) = problem.system() {
             if self.next_nodes <= options.max_nodes {
                 let nodes = self.next_nodes;
@@ -686,7 +715,20 @@ impl MoreCandidates {
                     Err(e) => return Err(e),
                 };
                 stats.eigenproblem_size = stats.eigenproblem_size.max(sys.dim() * (nodes + 1));
-                let starts: Vec<Complex64> = eig.into_iter().filter(|e| e.im >= -1e-9).collect();
+                let mut starts: Vec<Complex64> =
+                    eig.into_iter().filter(|e| e.im >= -1e-9).collect();
+                // Only the roots near the right end of the spectrum decide the count: polish
+                // the eigenvalues within a window of the rightmost one now, the others only if
+                // the count asks for more (the next call, before a larger collocation).
+                let top = starts
+                    .iter()
+                    .map(|e| e.re)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let window = top - (0.5f64).max(0.25 * (1.0 + top.abs()));
+                let later: Vec<Complex64> =
+                    starts.iter().copied().filter(|e| e.re < window).collect();
+                starts.retain(|e| e.re >= window);
+                self.pending = later;
                 let (p, s) = polish_all(q, &starts, &options.newton);
                 stats.absorb(&s);
                 notes.push(format!(

@@ -1,0 +1,90 @@
+//! The certified rightmost root of dense systems with several incommensurate delays
+//! (`spectral::testing::planted_dense_system`), against the Lambert W values of the planted
+//! spectrum: random problems whose answer is known by construction.
+
+use spectral::roots::{rightmost, RightmostOptions};
+use spectral::testing::{planted_dense_system, PLANTED_DENSE_MARGIN};
+use spectral::Problem;
+
+/// Every root with `Re s >= c` lies in the box that the numerical ranges give.
+#[test]
+fn numerical_range_box_holds_every_planted_root() {
+    for seed in 0..6 {
+        let p = planted_dense_system(12 + 2 * seed as usize, &[1.0, 1.7, 2.9], seed);
+        let problem = Problem::from_system_determinant(p.system.clone());
+        for c in [-1.0, -0.5, p.rightmost.re - 0.05] {
+            let (x, y) = problem.root_box(c).expect("a system");
+            for s in p.roots_in(c, -40.0, 40.0) {
+                assert!(
+                    s.re <= x && s.im.abs() <= y,
+                    "seed {seed}: {s} outside ({x}, {y})"
+                );
+            }
+        }
+    }
+}
+
+/// Certified, the planted root to 1e-9, the error bound honest, the verdict right: on random
+/// dense systems of 18 to 40 states with two to four delays (LU determinant, no expansion).
+#[test]
+fn certified_rightmost_root_is_the_planted_one() {
+    let delay_sets: [&[f64]; 3] = [&[1.0, 2.0], &[1.0, 1.7, 2.9], &[0.5, 1.0, 1.3, 2.1]];
+    for seed in 0..6u64 {
+        let n = 18 + 4 * seed as usize;
+        let delays = delay_sets[seed as usize % 3];
+        let p = planted_dense_system(n, delays, seed);
+        let problem = Problem::from_system_determinant(p.system.clone());
+        let r = rightmost(&problem, &RightmostOptions::default()).unwrap();
+        assert!(r.certified, "seed {seed}, n = {n}: {:?}", r.notes);
+        let top = r.rightmost.expect("a root");
+        assert!(
+            (top.value - p.rightmost).norm() <= 1e-9,
+            "seed {seed}: {} vs planted {}",
+            top.value,
+            p.rightmost
+        );
+        assert!((r.abscissa - p.rightmost.re).abs() <= r.abscissa_error.max(1e-12));
+        assert!(r.abscissa_error < 1e-6);
+        // Stable by more than the margin: the planted root has Re s < -0.01.
+        assert_eq!(r.stable, Some(p.rightmost.re < 0.0));
+        // Every root the certificate found right of its line is a planted one.
+        let planted = p.roots_in(r.certification_region.re_min - 1e-9, 0.0, 200.0);
+        for root in &r.roots {
+            assert!(
+                planted.iter().any(|s| (s - root.value).norm() <= 1e-8),
+                "seed {seed}: {} is not planted",
+                root.value
+            );
+        }
+        assert!(r.certification_region.re_min < p.rightmost.re);
+        // The construction's promise: no other root within the margin of the planted pair.
+        let near = p.roots_in(p.rightmost.re - PLANTED_DENSE_MARGIN + 1e-9, -200.0, 200.0);
+        assert_eq!(near.len(), 2, "seed {seed}: {near:?}");
+    }
+}
+
+/// The LU determinant and the exact expansion of `det M(s)` (two independent evaluations)
+/// certify the same planted root of a 12-state dense system.
+#[test]
+fn lu_and_expansion_agree_on_a_dense_system() {
+    let p = planted_dense_system(12, &[1.0, 1.7], 11);
+    let lu = rightmost(
+        &Problem::from_system_determinant(p.system.clone()),
+        &RightmostOptions::default(),
+    )
+    .unwrap();
+    let expanded = rightmost(
+        &Problem::from_system(p.system.clone()),
+        &RightmostOptions::default(),
+    )
+    .unwrap();
+    assert!(lu.certified && expanded.certified);
+    let (a, b) = (
+        lu.rightmost.unwrap().value,
+        expanded.rightmost.unwrap().value,
+    );
+    assert!(
+        (a - b).norm() <= 1e-9 && (a - p.rightmost).norm() <= 1e-9,
+        "{a} {b}"
+    );
+}
