@@ -415,25 +415,48 @@ impl Problem {
         Self::evaluate(raw, parameters, self.path.clone())
     }
 
-    /// The root finders' problem: the checked expansion of `det M(s)` (over its budget or
-    /// overflowing: an error naming the section), and for a resonator its model's exact zero
-    /// root (`CoupledSystem::exact_zero_root`).
+    /// The root finders' problem: the one place that decides which characteristic function a
+    /// problem file gets, for every subcommand and study. A quasi-polynomial as given; a
+    /// system through [`RootProblem::try_from_system`] (the exact expansion of `det M(s)` when
+    /// it fits its budget, else `det M(s)` by LU: any dimension); a resonator also with its
+    /// model's exact zero root (`CoupledSystem::exact_zero_root`). A sparse system is converted
+    /// to dense up to [`MAX_DENSE_FROM_SPARSE`] states (`dde abscissa` routes larger ones, and
+    /// delayed ones above the expansion's reach, through [`spectral_problem_of`]).
     ///
     /// # Errors
-    /// As [`Problem::quasi_polynomial`].
+    /// A sparse system over the dense limit, a nonlinear system without an equilibrium, or a
+    /// coefficient of the expansion that overflows: [`ProblemError::Invalid`] naming the section.
     pub fn root_problem(&self) -> Result<RootProblem, ProblemError> {
         self.check_dense_conversion("the root finders")?;
-        let qp = self.quasi_polynomial()?;
-        Ok(match (&self.kind, self.linear_system()) {
-            (_, None) => RootProblem::from_quasi_polynomial(qp),
-            (ProblemKind::Resonator(c), Some(system)) => {
-                let p = RootProblem::from_system_with_expansion(system, qp);
-                match c.exact_zero_root() {
-                    Some(reason) => p.with_exact_zero_root(reason),
-                    None => p,
-                }
+        let field = match &self.kind {
+            ProblemKind::QuasiPolynomial(q) => {
+                return Ok(RootProblem::from_quasi_polynomial(q.clone()))
             }
-            (_, Some(system)) => RootProblem::from_system_with_expansion(system, qp),
+            ProblemKind::Resonator(_) => "resonator.params",
+            ProblemKind::Nonlinear(_) => "nonlinear_system",
+            ProblemKind::LinearSystem(_) | ProblemKind::SparseSystem(_) => "linear_system",
+        };
+        let system = match &self.kind {
+            ProblemKind::Nonlinear(nl) => {
+                nl.linearise()
+                    .map_err(|e| crate::nonlinear::file::problem_error(&self.path, &e))?
+                    .system
+            }
+            _ => self
+                .linear_system()
+                .expect("every kind but a quasi-polynomial has a system within the dense limit"),
+        };
+        let problem = RootProblem::try_from_system(system).map_err(|e| ProblemError::Invalid {
+            file: self.path.clone(),
+            field: field.into(),
+            message: e.to_string(),
+        })?;
+        Ok(match &self.kind {
+            ProblemKind::Resonator(c) => match c.exact_zero_root() {
+                Some(reason) => problem.with_exact_zero_root(reason),
+                None => problem,
+            },
+            _ => problem,
         })
     }
 

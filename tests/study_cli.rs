@@ -417,3 +417,100 @@ fn a_nonlinear_file_is_swept_at_its_equilibrium_to_the_published_hopf_point() {
     assert_eq!(c["direction"], 1);
     assert_eq!(c["confirmed"], true);
 }
+
+/// A 20-state system (above the exact expansion's 16 states: `det M(s)` by LU) with the
+/// parameters `g` (a shift of every mode) and `b` (the delayed gain of the first): upper
+/// triangular, so `det M(s)` is the product of the diagonal's
+/// `s - (alpha_i + g) - b_i e^{-s tau_i}`. The first factor has a real root through 0 exactly
+/// where `-1 + g + b = 0`; every other factor has `|b_i| < -(alpha_i + g)` on the ranges
+/// swept, so it is stable for every delay (Hayes 1950).
+fn twenty_state_file() -> PathBuf {
+    const N: usize = 20;
+    let mut rows = Vec::new();
+    let mut delayed = [Vec::new(), Vec::new()];
+    for i in 0..N {
+        let mut a0 = Vec::new();
+        let mut ak = [Vec::new(), Vec::new()];
+        for j in 0..N {
+            let entry = if i == j {
+                if i == 0 {
+                    "\"-1 + g\"".to_string()
+                } else {
+                    format!("\"{} + g\"", -3.0 - 0.1 * i as f64)
+                }
+            } else if j > i {
+                "0.1".to_string()
+            } else {
+                "0.0".to_string()
+            };
+            a0.push(entry);
+            for (k, m) in ak.iter_mut().enumerate() {
+                let value = if i == j && i % 2 == k {
+                    if i == 0 {
+                        "\"b\"".to_string()
+                    } else {
+                        format!("{}", if i % 3 == 0 { 0.5 } else { -0.5 })
+                    }
+                } else if j > i {
+                    "0.05".to_string()
+                } else {
+                    "0.0".to_string()
+                };
+                m.push(value);
+            }
+        }
+        rows.push(format!("[{}]", a0.join(", ")));
+        for k in 0..2 {
+            delayed[k].push(format!("[{}]", ak[k].join(", ")));
+        }
+    }
+    let text = format!(
+        "[parameters]\ng = 0.0\nb = 0.5\n\n[linear_system]\na0 = [{}]\n\n\
+         [[linear_system.delayed]]\ntau = 1.0\na = [{}]\n\n\
+         [[linear_system.delayed]]\ntau = 0.7\na = [{}]\n",
+        rows.join(",\n  "),
+        delayed[0].join(",\n  "),
+        delayed[1].join(",\n  ")
+    );
+    let path = tmp("twenty_states.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn sweep_and_chart_take_systems_above_the_expansion_limit() {
+    let file = twenty_state_file();
+    let f = file.display().to_string();
+    // Ten points: no grid value lands on the crossing at g = 0.5.
+    let out = dde(&["sweep", &f, "--vary", "g=0,1,10", "--json"]);
+    let v: Value = serde_json::from_slice(ok(&out)).unwrap();
+    let pts = v["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 10);
+    assert!(pts.iter().all(|p| p["certified"] == true), "{v}");
+    let crossings = v["crossings"].as_array().unwrap();
+    assert_eq!(crossings.len(), 1, "{v}");
+    let c = &crossings[0];
+    assert!((c["value"].as_f64().unwrap() - 0.5).abs() < 1e-8, "{c}");
+    assert!(c["omega"].as_f64().unwrap().abs() < 1e-8, "{c}");
+    assert_eq!(c["direction"].as_i64(), Some(1), "{c}");
+
+    let out = dde(&[
+        "chart",
+        &f,
+        "--x",
+        "g=0,1,8",
+        "--y",
+        "b=0.3,0.7,6",
+        "--json",
+    ]);
+    let v: Value = serde_json::from_slice(ok(&out)).unwrap();
+    let bs = v["boundaries"].as_array().unwrap();
+    assert!(!bs.is_empty(), "{v}");
+    for b in bs {
+        assert_eq!(b["kind"], "real", "{b}");
+        for p in b["points"].as_array().unwrap() {
+            let (g, bb) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+            assert!((g + bb - 1.0).abs() < 1e-8, "{p}");
+        }
+    }
+}

@@ -56,37 +56,15 @@ pub struct AbscissaArgs {
     json: bool,
 }
 
-/// The root finders' problem for a problem file. A linear system gets the exact expansion of
-/// `det M(s)` when it fits its budget and `det M(s)` by LU when it is too large (any dimension,
-/// [`RootProblem::from_system_determinant`]); an overflowing coefficient is an error naming the
-/// section; a resonator's expansion is checked first, so that one
-/// overflowing is an error naming `resonator.params`, and it carries its model's exact zero
-/// root (`CoupledSystem::exact_zero_root`).
+/// The root finders' problem for a problem file ([`Problem::root_problem`], the one owner of
+/// that choice); a nonlinear system whose equilibrium cannot be found is a numerical failure
+/// (exit 1).
 pub(crate) fn root_problem(problem: &Problem) -> Result<RootProblem, CliError> {
-    // A nonlinear system whose equilibrium cannot be found is a numerical failure (exit 1).
     if let ProblemKind::Nonlinear(nl) = &problem.kind {
         nl.linearise()
             .map_err(|e| super::equilibrium::nonlinear_error(problem, &e))?;
     }
-    Ok(match (&problem.kind, problem.linear_system()) {
-        (ProblemKind::Resonator(c), Some(system)) => {
-            let qp = problem.quasi_polynomial()?;
-            let p = RootProblem::from_system_with_expansion(system, qp);
-            match c.exact_zero_root() {
-                Some(reason) => p.with_exact_zero_root(reason),
-                None => p,
-            }
-        }
-        (_, Some(system)) => match system.try_characteristic_quasi_polynomial() {
-            Ok(qp) => RootProblem::from_system_with_expansion(system, qp),
-            Err(SpectralError::ExpansionTooLarge { .. }) => {
-                RootProblem::from_system_determinant(system)
-            }
-            // An overflowing coefficient: the error names the section.
-            Err(_) => RootProblem::from_system_with_expansion(system, problem.quasi_polynomial()?),
-        },
-        (_, None) => RootProblem::from_quasi_polynomial(problem.quasi_polynomial()?),
-    })
+    Ok(problem.root_problem()?)
 }
 
 /// Bad input (exit status 2) or a numerical failure (exit 1), as
