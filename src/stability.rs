@@ -61,8 +61,11 @@ pub struct Abscissa {
     pub certification_region: Region,
     /// Its argument-principle count (conjugates included), when it could be computed.
     pub count: Option<usize>,
-    /// A neutral problem's chain bound `c_D` (a rigorous upper bound) and whether it is exact.
+    /// A neutral problem's nominal chain bound `c_D` (a rigorous upper bound) and whether it is
+    /// exact.
     pub chain_bound: Option<(f64, bool)>,
+    /// A neutral problem's strong spectral abscissa and strong-stability verdict.
+    pub strong: Option<spectral::roots::StrongAbscissa>,
     /// Roots located on the way (for warm starts of a sweep).
     pub located: Vec<Root>,
     /// Characteristic-function evaluations.
@@ -114,6 +117,7 @@ pub fn abscissa_with_guesses(
         certification_region: r.certification_region,
         count: r.count,
         chain_bound: r.chain_bound,
+        strong: r.strong,
         located: r.located,
         evaluations: r.stats.evaluations,
         krylov_shifts: r.stats.krylov_shifts,

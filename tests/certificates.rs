@@ -237,9 +237,17 @@ fn the_neutral_chain_bound_is_rigorous_and_neutral_problems_get_an_abscissa() {
     );
     for method in ABSCISSA_METHODS {
         let a = abscissa("neutral_incommensurate.toml", method);
-        assert!(f(&a, "abscissa") >= c_d, "{method}: {a}");
-        // Real parts reach 1.437 > 0: never "stable".
-        assert_ne!(a["stable"], Value::Bool(true), "{method}: {a}");
+        // The nominal abscissa's interval holds the root far up the chain; the strong one is
+        // at least the strong chain bound (here the torus bound c_D).
+        assert!(
+            f(&a, "abscissa") + f(&a, "abscissa_error") >= far[0].0.re,
+            "{method}: {a}"
+        );
+        assert!(f(&a, "strong_abscissa") >= c_d - 1e-12, "{method}: {a}");
+        // Verified roots with Re s = 1.33 > 0 (certificates issue): unstable, and not strongly
+        // stable.
+        assert_eq!(a["stable"], Value::Bool(false), "{method}: {a}");
+        assert_eq!(a["strongly_stable"], Value::Bool(false), "{method}: {a}");
     }
     // The example of Vyhlidal & Zitek: one delayed leading term, c_D exact.
     for method in ABSCISSA_METHODS {
@@ -329,4 +337,110 @@ fn a_high_degree_quasi_polynomial_allocates_no_companion_matrices() {
         .expect("dde runs");
     assert_eq!(out.status.code(), Some(2), "{out:?}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The largest real part among the roots `dde roots` lists in `region` (QPmR, certified).
+fn rightmost_listed(file: &str, region: &str) -> f64 {
+    let r = roots(file, region, "qpmr");
+    assert_eq!(r["certified"], Value::Bool(true), "{r}");
+    root_values(&r)
+        .iter()
+        .map(|x| x.0.re)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// A root right of the nominal chain bound, by less than the first counted line's margin: the
+/// abscissa is that root, never the chain bound with "none right of it" (the
+/// certificates-and-speed issue); the chain bound of the commensurate delays 1 and 2.3 to
+/// rounding (the issue's independent value -0.201859101117395).
+#[test]
+fn a_neutral_root_just_right_of_the_chain_bound_is_the_abscissa() {
+    let listed = rightmost_listed("neutral_two_delays.toml", "-3,1,0,60");
+    assert!((listed + 0.19990011138).abs() < 1e-10, "{listed}");
+    for method in ABSCISSA_METHODS {
+        let a = abscissa("neutral_two_delays.toml", method);
+        assert_eq!(a["certified"], Value::Bool(true), "{method}: {a}");
+        assert_eq!(a["chain_bound_exact"], Value::Bool(true), "{a}");
+        assert!(
+            (f(&a, "chain_bound") + 0.201859101117395).abs() < 1e-12,
+            "{a}"
+        );
+        assert!(
+            (f(&a, "abscissa") - listed).abs() <= f(&a, "abscissa_error") + 1e-12,
+            "{method}: {a}"
+        );
+        assert!(f(&a, "abscissa_error") < 1e-9, "{method}: {a}");
+        let top = &a["rightmost"];
+        assert!(
+            (top["im"].as_f64().unwrap() - 21.9016483).abs() < 1e-6,
+            "{a}"
+        );
+        assert_eq!(a["stable"], Value::Bool(true));
+        // The strong chain bound (the torus bound) lies left of the root too.
+        assert!(f(&a, "strong_chain_bound") < listed);
+        assert_eq!(a["strongly_stable"], Value::Bool(true), "{a}");
+    }
+}
+
+/// Appeltans (2023) Example 2.6, `tau_2 = 2`: the difference equation `1 - 3/4 z + 1/2 z^2`
+/// (`z = e^{-s}`) has `|z| = sqrt 2` twice, so `c_N = -ln sqrt 2` exactly; the rightmost root
+/// `-0.1701 + 0.8238i` lies right of it (stable for the delays given). The strong chain bound is
+/// the root of `3/4 u + 1/2 u^2 = 1`, `u = e^{-c}`: `c_S = -ln(sqrt(2.5625) - 0.75) > 0`, so
+/// arbitrarily small delay changes destabilise it (not strongly stable).
+#[test]
+fn appeltans_example_2_6_is_stable_but_not_strongly_stable() {
+    let listed = rightmost_listed("appeltans_2_6.toml", "-0.3,1,0,20");
+    let c_s = -(2.5625f64.sqrt() - 0.75).ln();
+    for method in ABSCISSA_METHODS {
+        let a = abscissa("appeltans_2_6.toml", method);
+        assert!(
+            (f(&a, "chain_bound") + 0.5f64.ln().abs() / 2.0).abs() < 1e-12,
+            "{a}"
+        );
+        assert_eq!(a["certified"], Value::Bool(true), "{method}: {a}");
+        assert!((f(&a, "abscissa") - listed).abs() <= f(&a, "abscissa_error") + 1e-12);
+        assert!((f(&a, "abscissa") + 0.1701).abs() < 1e-4, "{a}");
+        assert!(
+            (a["rightmost"]["im"].as_f64().unwrap() - 0.8238).abs() < 1e-4,
+            "{a}"
+        );
+        assert_eq!(a["stable"], Value::Bool(true), "{method}: {a}");
+        assert!((f(&a, "strong_chain_bound") - c_s).abs() < 1e-12, "{a}");
+        assert!((f(&a, "strong_abscissa") - c_s).abs() < 1e-12, "{a}");
+        assert_eq!(a["strongly_stable"], Value::Bool(false), "{method}: {a}");
+    }
+}
+
+/// Rationally dependent delays given as floating-point numbers: the nominal chain bound is
+/// `-ln 2 / 1.4140625` (every root has `Re s <= -0.49`), the torus bound `+0.156` is the strong
+/// one only: stable, not strongly stable, and the JSON says which is which.
+#[test]
+fn rationally_dependent_float_delays_get_the_nominal_chain_bound() {
+    let c_n = -(2f64.ln()) / 1.4140625;
+    // The torus bound: 0.5 u + 0.5 u^1.4140625 + 0.25 u^2.4140625 = 1, u = e^{-c}, by bisection.
+    let g = |c: f64| {
+        0.5 * (-c).exp() + 0.5 * (-1.4140625 * c).exp() + 0.25 * (-2.4140625 * c).exp() - 1.0
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    for method in ABSCISSA_METHODS {
+        let a = abscissa("neutral_rational_delays.toml", method);
+        assert_eq!(a["chain_bound_exact"], Value::Bool(true), "{a}");
+        assert!((f(&a, "chain_bound") - c_n).abs() < 1e-12, "{a}");
+        assert_eq!(a["certified"], Value::Bool(true), "{method}: {a}");
+        assert!(
+            (f(&a, "abscissa") - c_n).abs() <= f(&a, "abscissa_error"),
+            "{a}"
+        );
+        assert_eq!(a["stable"], Value::Bool(true), "{method}: {a}");
+        assert!((f(&a, "strong_chain_bound") - hi).abs() < 1e-12, "{a}");
+        assert_eq!(a["strongly_stable"], Value::Bool(false), "{method}: {a}");
+    }
 }

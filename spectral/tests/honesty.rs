@@ -497,9 +497,34 @@ fn check_rightmost(
         ),
         None => {}
     }
+    if let Some(strong) = &res.strong {
+        let truth = case.strong_abscissa;
+        let tol = 1e-9 * (1.0 + truth.abs()) + case.abscissa_u;
+        match strong.stable {
+            Some(true) => prop_assert!(
+                truth < 0.0,
+                "rightmost ({source:?}) says strongly stable ({}) but the strong abscissa is {truth}",
+                strong.verdict
+            ),
+            Some(false) => prop_assert!(
+                truth >= -tol,
+                "rightmost ({source:?}) says not strongly stable ({}) but the strong abscissa is {truth}",
+                strong.verdict
+            ),
+            None => {}
+        }
+        if res.certified {
+            prop_assert!(
+                (strong.abscissa - truth).abs() <= strong.abscissa_error + tol,
+                "rightmost ({source:?}): strong abscissa {} +- {:.3e} but the oracle's is {truth}",
+                strong.abscissa,
+                strong.abscissa_error
+            );
+        }
+    }
     if res.certified {
         counters.certified.fetch_add(1, Ordering::Relaxed);
-        let target = case.strong_abscissa;
+        let target = case.abscissa;
         let tol = 1e-9 * (1.0 + target.abs()) + case.abscissa_u;
         prop_assert!(
             (res.abscissa - target).abs() <= res.abscissa_error + tol,
@@ -1164,7 +1189,8 @@ fn chain_bound_with_several_delays() {
         )
         .expect("valid");
         let (c, exact) = chain_bound(&q).expect("neutral");
-        prop_assert!(!exact);
+        // Delays that read as rationally independent: the torus bound is the nominal one.
+        prop_assert!(exact);
         let g = |x: f64| c1.abs() * (-x * t1).exp() + c2.abs() * (-x * t2).exp() - 1.0;
         prop_assert!(g(c) <= 1e-12, "g(chain bound {c}) = {} > 0", g(c));
         prop_assert!(

@@ -43,6 +43,9 @@ pub(crate) const ROOTS_UNITS: &[(&str, &str)] = &[
     ("abscissa", "1/s"),
     ("abscissa_error", "1/s"),
     ("chain_bound", "1/s"),
+    ("strong_chain_bound", "1/s"),
+    ("strong_abscissa", "1/s"),
+    ("strong_abscissa_error", "1/s"),
     ("wall_time_s", "s"),
 ];
 

@@ -221,6 +221,10 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
             "count": a.count,
             "chain_bound": a.chain_bound.map(|c| c.0),
             "chain_bound_exact": a.chain_bound.map(|c| c.1),
+            "strong_chain_bound": a.strong.as_ref().map(|t| t.chain_bound),
+            "strong_abscissa": a.strong.as_ref().map(|t| t.abscissa),
+            "strong_abscissa_error": a.strong.as_ref().map(|t| t.abscissa_error),
+            "strongly_stable": a.strong.as_ref().map(|t| t.stable),
             "notes": json::notes(&a.notes),
             "stats": json::stats(
                 a.wall_time_s,
@@ -247,7 +251,10 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
             r.multiplicity,
             r.error
         )),
-        None => out.push("rightmost  none right of the neutral chain bound".to_string()),
+        None => out.push(format!(
+            "rightmost  none right of Re s = {} (the counted line)",
+            fmt_num(a.certification_region.re_min)
+        )),
     }
     if let Some((c, exact)) = a.chain_bound {
         out.push(format!(
@@ -262,6 +269,15 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
     }
     out.push(format!("certified  {}", a.certified));
     out.push(format!("stability  {stable} ({})", a.verdict));
+    if let Some(t) = &a.strong {
+        out.push(format!(
+            "strong     abscissa {:.15e} +- {:.1e}, c_S {} ({})",
+            t.abscissa,
+            t.abscissa_error,
+            fmt_num(t.chain_bound),
+            t.verdict
+        ));
+    }
     out.push(format!("time       {} s", fmt_num(a.wall_time_s)));
     for n in json::notes(&a.notes) {
         out.push(format!("note       {n}"));

@@ -45,7 +45,7 @@ impl Characteristic for QuasiPolynomial {
     }
 
     fn modulus_bound(&self, c: f64) -> f64 {
-        cauchy_bound(self, c)
+        cauchy_bound(self, c, 0.0)
     }
 
     fn chain_bound(&self) -> Option<(f64, bool)> {
@@ -85,7 +85,11 @@ fn expansion_rounding_floor(q: &QuasiPolynomial, s: Complex64) -> f64 {
 }
 
 /// The bound `R(c)` of [`crate::roots::rightmost()`]'s module docs from the coefficients.
-fn cauchy_bound(q: &QuasiPolynomial, c: f64) -> f64 {
+///
+/// `d_floor` is a lower bound on `|D(s) e^{s tau_0} / a_0|` over `Re s >= c` known otherwise
+/// (for commensurate delays, [`super::CommensurateDifference::min_modulus`]); the larger of it
+/// and the triangle inequality's `1 - sum_{j>=1} |a_j / a_0| e^{-c r_j}` is used.
+pub(crate) fn cauchy_bound(q: &QuasiPolynomial, c: f64, d_floor: f64) -> f64 {
     let n = q.degree();
     let lead = q.coefficients()[0].get(n).copied().unwrap_or(0.0).abs();
     if lead == 0.0 {
@@ -103,6 +107,7 @@ fn cauchy_bound(q: &QuasiPolynomial, c: f64) -> f64 {
             d -= row[n].abs() / lead * w;
         }
     }
+    let d = if d.is_nan() { d_floor } else { d.max(d_floor) };
     if d.is_nan() || d <= 0.0 || b.iter().any(|x| !x.is_finite()) {
         return f64::INFINITY;
     }

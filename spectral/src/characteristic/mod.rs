@@ -45,7 +45,10 @@ mod expansion;
 pub mod neutral;
 
 pub use determinant::Determinant;
-pub use neutral::{chain_bound, torus_chain_bound};
+pub(crate) use expansion::cauchy_bound;
+pub use neutral::{
+    chain_bound, commensurate_difference, torus_chain_bound, CommensurateDifference,
+};
 
 /// The highest derivative order [`Characteristic::derivatives`] must support.
 pub const MAX_DERIVATIVE_ORDER: usize = 16;

@@ -50,7 +50,9 @@ pub mod problem;
 pub mod registry;
 pub mod vocabulary;
 
-pub use crate::characteristic::{chain_bound, torus_chain_bound};
+pub use crate::characteristic::{
+    chain_bound, commensurate_difference, torus_chain_bound, CommensurateDifference,
+};
 pub use composite::{auto, refine::NewtonFinder, rightmost};
 pub use finder::RootFinder;
 pub use finders::{qpmr, spectral};
@@ -64,5 +66,7 @@ pub use argument::{count_roots, ArgumentOptions, CountError, RootCount};
 pub use auto::{AutoFinder, CostEstimate};
 pub use newton::{newton_on_matrix, NewtonOptions};
 pub use qpmr::{Qpmr, QpmrOptions};
-pub use rightmost::{rightmost, rightmost_with_guesses, Rightmost, RightmostOptions};
+pub use rightmost::{
+    rightmost, rightmost_with_guesses, Rightmost, RightmostOptions, StrongAbscissa,
+};
 pub use spectral::{SpectralFinder, SpectralOptions, SpectralPlan};

@@ -41,9 +41,23 @@
 //! The certified roots right of `c` have real parts in `[re_i - e_i, re_i + e_i]` (`e_i` their
 //! error bounds), so the abscissa lies in `[max_i (re_i - e_i), max_i (re_i + e_i)]`; it is
 //! reported as the largest `re_i` with [`Rightmost::abscissa_error`] the larger distance to the
-//! ends. For a neutral problem the *strong* spectral abscissa is reported: the larger of the
-//! chain bound and the rightmost root right of `c`; when no root lies right of `c`, it is the
-//! chain bound, with the distance to `c` as its error (every root has `Re s <= c`).
+//! ends.
+//!
+//! # Neutral problems
+//! [`Rightmost::abscissa`] is the **nominal** spectral abscissa (the delays as given): the
+//! larger of the nominal chain bound `c_N` ([`crate::roots::chain_bound`]) and the rightmost
+//! root right of the counted line `c = c_N + delta`. Right of `c_N` the roots are finitely
+//! many, and their moduli are bounded by `R(c)` with `d(c)` a lower bound on the difference
+//! operator there (for commensurate delays from its polynomial on a circle:
+//! [`crate::characteristic::neutral`]). When no root lies right of `c`, the abscissa is `c_N`
+//! with the error `delta`, and `delta` is cut by 4 and the count repeated (Newton started on
+//! the chains' asymptotic roots) until a root turns up, the error is below `1e-6 (1 + |c_N|)`,
+//! or the rectangle grows too tall; so a root close to the chain bound is the abscissa, never
+//! "none right of the bound". An inexact chain bound (some delays commensurate, others not)
+//! is only an upper end: the lower end then comes from verified roots left of the line, and
+//! without one the result is not certified. [`Rightmost::strong`] holds the **strong**
+//! abscissa `max(c_S, abscissa)` (`c_S` the torus bound, [`crate::roots::torus_chain_bound`]),
+//! the supremum over small changes of the delays, and its own verdict.
 //!
 //! # The verdict
 //! [`verdict`] decides `stable` (exponential stability): `Some(false)` when `s = 0` is an exact
@@ -112,7 +126,7 @@ impl Default for RightmostOptions {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rightmost {
     /// The spectral abscissa: the largest real part of a root (for a neutral problem the
-    /// strong spectral abscissa, see the module docs).
+    /// nominal one, the delays as given: module docs).
     pub abscissa: f64,
     /// The true abscissa lies within this distance of [`Rightmost::abscissa`] (module docs).
     pub abscissa_error: f64,
@@ -135,13 +149,48 @@ pub struct Rightmost {
     /// Every root located on the way (folded to `Im >= 0`), in or out of the rectangle: the
     /// starting guesses to pass to [`rightmost_with_guesses`] at the next point of a sweep.
     pub located: Vec<Root>,
-    /// For a neutral problem, the chain bound and whether it is exact ([`crate::roots::chain_bound`]).
+    /// For a neutral problem, the nominal chain bound and whether it is exact
+    /// ([`crate::roots::chain_bound`]).
     pub chain_bound: Option<(f64, bool)>,
+    /// For a neutral problem, the strong spectral abscissa and its verdict (module docs).
+    pub strong: Option<StrongAbscissa>,
     /// Work done.
     pub stats: Stats,
     /// Notes.
     pub notes: Vec<String>,
 }
+
+/// The strong spectral abscissa of a neutral problem: the supremum of the spectral abscissa
+/// over arbitrarily small changes of the delays, `max(c_S, abscissa)` with `c_S` the strong
+/// chain bound ([`crate::roots::torus_chain_bound`]; Michiels, Vyhlidal, Zitek, Nijmeijer &
+/// Henrion, *SIAM J. Control Optim.* 48 (2009) 763-786). What a physical system with inexact
+/// delays needs to be stable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StrongAbscissa {
+    /// The strong chain bound `c_S` (exact to rounding, from above).
+    pub chain_bound: f64,
+    /// `max(c_S, abscissa)`.
+    pub abscissa: f64,
+    /// Its error bound.
+    pub abscissa_error: f64,
+    /// Strong stability: stable for the delays given and every delay change small enough.
+    pub stable: Option<bool>,
+    /// Why `stable` is what it is.
+    pub verdict: String,
+}
+
+/// Relative width below which a neutral abscissa that is the chain bound is not tightened
+/// further ([`rightmost_with_guesses`]).
+const NEUTRAL_TOLERANCE: f64 = 1e-6;
+
+/// Largest `R(c) tau_max` of a rectangle counted to tighten a neutral abscissa.
+const NEUTRAL_MAX_TURNS: f64 = 5e4;
+
+/// Most Newton starts on the chains per tightening of a neutral abscissa.
+const NEUTRAL_MAX_STARTS: usize = 20_000;
+
+/// Evaluations of `h` spent at most on tightening a neutral abscissa.
+const NEUTRAL_REFINE_EVALUATIONS: u64 = 2_000_000;
 
 /// Certified rightmost root of a retarded or neutral problem (see the module docs).
 ///
@@ -160,6 +209,15 @@ pub fn rightmost(
 pub fn root_modulus_bound(problem: &Problem, c: f64) -> f64 {
     let q = problem.characteristic();
     let mut r = q.modulus_bound(c);
+    // Commensurate neutral delays: |D| bounded below on the circle, right of the nominal chain
+    // bound as well (crate::characteristic::neutral's module docs).
+    if let Some(qp) = q.as_quasi_polynomial() {
+        if let Some(d) =
+            crate::characteristic::commensurate_difference(qp).and_then(|cd| cd.min_modulus(c))
+        {
+            r = r.min(crate::characteristic::cauchy_bound(qp, c, d));
+        }
+    }
     if let Some(sys) = problem.system() {
         let (n0, nk) = sys.matrix_norms();
         let b = n0
@@ -266,6 +324,185 @@ pub fn rightmost_with_guesses(
     options: &RightmostOptions,
 ) -> Result<Rightmost, SpectralError> {
     let start = Instant::now();
+    let mut best = rightmost_at(problem, guesses, options, None)?;
+    let Some((c_n, exact)) = best.chain_bound else {
+        return Ok(best);
+    };
+    let mut stats = best.stats;
+    // 1. No root right of the counted line: the abscissa is c_N with the line's distance as its
+    //    error; count again nearer the chains, until a root turns up or the error is small.
+    let tolerance = NEUTRAL_TOLERANCE * (1.0 + c_n.abs());
+    while best.certified
+        && best.rightmost.is_none()
+        && best.abscissa_error > tolerance
+        && stats.evaluations < NEUTRAL_REFINE_EVALUATIONS
+    {
+        let line = best.certification_region.re_min;
+        let margin = (line - c_n) / 4.0;
+        if margin.is_nan() || margin <= 0.0 {
+            break;
+        }
+        // The count's cost grows with the height of its rectangle times the largest delay
+        // (the phase of e^{-s tau} turns once per 2 pi / tau): stop where that is too tall.
+        let height = root_modulus_bound(problem, c_n + margin);
+        let turns = height * problem.characteristic().delay_span().max(1.0);
+        if turns.is_nan() || turns > NEUTRAL_MAX_TURNS {
+            best.notes.push(format!(
+                "neutral: not counted right of Re s = {:e} (the roots' modulus bound there, {height:.1e}, is too large)",
+                c_n + margin
+            ));
+            break;
+        }
+        let mut starts: Vec<Complex64> = best.located.iter().map(|r| r.value).collect();
+        // Commensurate delays: Newton from the chains' asymptotic roots in the new strip.
+        if let Some(cd) = problem
+            .characteristic()
+            .as_quasi_polynomial()
+            .and_then(crate::characteristic::commensurate_difference)
+        {
+            starts.extend(cd.chain_starts(c_n - margin, height, NEUTRAL_MAX_STARTS));
+        }
+        let Ok(next) = rightmost_at(problem, &starts, options, Some(margin)) else {
+            break;
+        };
+        stats.absorb(&next.stats);
+        if !next.certified
+            || (next.rightmost.is_none() && next.abscissa_error >= best.abscissa_error)
+        {
+            best.notes.push(format!(
+                "neutral: counting right of Re s = {:e} did not tighten the abscissa ({})",
+                c_n + margin,
+                next.notes.last().map_or("", String::as_str)
+            ));
+            break;
+        }
+        let mut notes = std::mem::take(&mut best.notes);
+        notes.push(format!(
+            "neutral: no root right of Re s = {line:e}; counted again right of {:e}",
+            next.certification_region.re_min
+        ));
+        notes.extend(next.notes.iter().cloned());
+        best = Rightmost { notes, ..next };
+    }
+    // 2. An inexact chain bound (some delays commensurate, others not): c_N may lie below it,
+    //    so without a root right of the line the abscissa has no lower end. Verified roots left
+    //    of the line give one (and prove instability when right of 0).
+    if !exact && best.rightmost.is_none() {
+        lower_end_from_roots(problem, &mut best, &mut stats);
+    }
+    best.strong = strong_abscissa(problem, &best);
+    stats.wall_time_s = start.elapsed().as_secs_f64();
+    best.stats = stats;
+    Ok(best)
+}
+
+/// For [`rightmost_with_guesses`] step 2: QPmR on a strip left of the counted line; the
+/// abscissa is then the interval from the largest verified real part to the line, or not
+/// certified when no root turns up.
+fn lower_end_from_roots(problem: &Problem, best: &mut Rightmost, stats: &mut Stats) {
+    let line = best.certification_region.re_min;
+    let width = 1.0 + line.abs();
+    let found = Region::new(line - width, line, 0.0, 50.0)
+        .ok()
+        .and_then(|region| {
+            Qpmr::default()
+                .find(problem, &region)
+                .ok()
+                .map(|r| (region, r))
+        });
+    let lower = found.as_ref().map_or(f64::NEG_INFINITY, |(_, r)| {
+        r.roots
+            .iter()
+            .map(|x| x.value.re - x.error)
+            .fold(f64::NEG_INFINITY, f64::max)
+    });
+    if let Some((region, r)) = found {
+        stats.absorb(&r.stats);
+        best.notes.push(format!(
+            "neutral: the chain bound is an upper bound only (some delays commensurate); qpmr on {region}: {} roots",
+            r.roots.len()
+        ));
+        best.located.extend(r.roots.into_iter().map(fold));
+        best.located = dedup_roots(std::mem::take(&mut best.located));
+    }
+    if lower.is_finite() && lower <= line {
+        best.abscissa = 0.5 * (lower + line);
+        best.abscissa_error = 0.5 * (line - lower);
+    } else {
+        best.certified = false;
+        best.notes.push(
+            "not certified: the chain bound is an upper bound only and no root left of the counted line bounds the abscissa from below".into(),
+        );
+    }
+    let (stable, why) = verdict(
+        best.abscissa,
+        best.abscissa_error,
+        best.certified,
+        &best.located,
+        problem.exact_zero_root().as_deref(),
+        best.chain_bound,
+    );
+    best.stable = stable;
+    best.verdict = why;
+}
+
+/// The strong spectral abscissa of a neutral result ([`StrongAbscissa`]).
+fn strong_abscissa(problem: &Problem, r: &Rightmost) -> Option<StrongAbscissa> {
+    let c_s = problem
+        .characteristic()
+        .as_quasi_polynomial()
+        .and_then(crate::characteristic::torus_chain_bound)?;
+    // c_S is the upper end of a bisection: the true value lies within this below it.
+    let c_s_error = 1e-14 * (1.0 + c_s.abs());
+    let (abscissa, abscissa_error) = if c_s - c_s_error >= r.abscissa + r.abscissa_error {
+        (c_s, c_s_error)
+    } else if r.abscissa - r.abscissa_error >= c_s {
+        (r.abscissa, r.abscissa_error)
+    } else {
+        let hi = (r.abscissa + r.abscissa_error).max(c_s);
+        let lo = (r.abscissa - r.abscissa_error).max(c_s - c_s_error);
+        (0.5 * (hi + lo), 0.5 * (hi - lo))
+    };
+    let (stable, verdict) = if r.stable == Some(false) {
+        (Some(false), format!("not strongly stable: {}", r.verdict))
+    } else if c_s - c_s_error > 0.0 {
+        (
+            Some(false),
+            format!(
+                "not strongly stable: the strong chain bound {c_s:e} > 0 (arbitrarily small delay changes move root chains right of the imaginary axis)"
+            ),
+        )
+    } else if r.certified && r.stable == Some(true) && abscissa + abscissa_error < 0.0 {
+        (
+            Some(true),
+            format!(
+                "strongly stable: the strong abscissa {abscissa:e} is below 0 by more than its error bound {abscissa_error:.1e}"
+            ),
+        )
+    } else {
+        (
+            None,
+            format!("undecided: the strong abscissa {abscissa:e} +- {abscissa_error:.1e}, nominal verdict: {}", r.verdict),
+        )
+    };
+    Some(StrongAbscissa {
+        chain_bound: c_s,
+        abscissa,
+        abscissa_error,
+        stable,
+        verdict,
+    })
+}
+
+/// [`rightmost_with_guesses`] with the counted line of a neutral problem at least
+/// `neutral_margin` right of its chain bound (default: module docs, step 2).
+fn rightmost_at(
+    problem: &Problem,
+    guesses: &[Complex64],
+    options: &RightmostOptions,
+    neutral_margin: Option<f64>,
+) -> Result<Rightmost, SpectralError> {
+    let start = Instant::now();
     let q = problem.characteristic();
     if problem.delay_type() == DelayType::Advanced {
         return Err(SpectralError::NotApplicable {
@@ -284,6 +521,9 @@ pub fn rightmost_with_guesses(
     // Neutral: the counted line stays right of the chain bound, by a margin that keeps it left
     // of 0 when the bound is negative (so that stability can be decided).
     let c_floor = chain.map(|(c_d, _)| {
+        if let Some(m) = neutral_margin {
+            return c_d + m;
+        }
         let margin = 0.05 * (1.0 + c_d.abs());
         if c_d < 0.0 {
             c_d + margin.min(0.5 * c_d.abs())
@@ -556,6 +796,7 @@ pub fn rightmost_with_guesses(
                 roots: inside,
                 located: candidates,
                 chain_bound: chain,
+                strong: None,
                 stats,
                 notes,
             });
