@@ -6,12 +6,11 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use serde_json::{json, Value};
 
-use super::study::{
-    chart_json, check_names, member, parse_axis, read_problem, study_error, Progress,
-};
+use super::study::{chart_json, check_names, parse_axis, read_problem, study_error, Progress};
 use super::CliError;
 use crate::study::boundary::TraceOptions;
 use crate::study::chart::{self, Axis, Chart};
+use crate::study::file::FileFamily;
 use crate::study::shard::{point_to_part, Shard};
 use crate::study::sweep::SweepOptions;
 
@@ -52,7 +51,7 @@ pub(crate) fn chart_of(
     rows: Vec<chart::Row>,
 ) -> Result<Chart, CliError> {
     let (xn, yn) = (x.name.clone(), y.name.clone());
-    let family = |xv: f64, yv: f64| member(problem, &[(xn.as_str(), xv), (yn.as_str(), yv)]);
+    let family = FileFamily::new(problem, &xn, &yn);
     chart::finish(&family, x, y, rows, &TraceOptions::default()).map_err(study_error)
 }
 
@@ -113,8 +112,7 @@ pub(crate) fn run(args: &ChartArgs) -> Result<String, CliError> {
     let rows: Vec<usize> = (0..y.points)
         .filter(|&j| shard.is_none_or(|s| s.owns(j)))
         .collect();
-    let family =
-        |xv: f64, yv: f64| member(&problem, &[(x.name.as_str(), xv), (y.name.as_str(), yv)]);
+    let family = FileFamily::new(&problem, &x.name, &y.name);
     let progress = Progress::new((rows.len() * x.points) as u64, args.quiet, "chart");
     let grid = chart::grid_rows(
         &family,

@@ -4,16 +4,15 @@
 use std::io::IsTerminal;
 use std::path::Path;
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde_json::{json, Value};
-use spectral::roots::Problem as RootProblem;
-
 use super::CliError;
 use crate::error::{Error, ProblemError};
 use crate::problem::Problem;
 use crate::study::boundary::CurveKind;
 use crate::study::chart::{Axis, Chart};
+pub(crate) use crate::study::file::member;
 use crate::study::sweep::{Crossing, End, EndKind, FamilySweep, Side, MAX_POINTS};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::{json, Value};
 
 /// `NAME=MIN,MAX,N` of `flag`.
 pub(crate) fn parse_axis(flag: &str, text: &str) -> Result<Axis, CliError> {
@@ -45,39 +44,6 @@ pub(crate) fn parse_axis(flag: &str, text: &str) -> Result<Axis, CliError> {
         max,
         points,
     })
-}
-
-/// The root problem of `problem` with `values` set; `Ok(None)` where a resonator's delay branch
-/// does not exist. Other errors name the field and the values.
-pub(crate) fn member(
-    problem: &Problem,
-    values: &[(&str, f64)],
-) -> Result<Option<RootProblem>, Error> {
-    let at = || {
-        values
-            .iter()
-            .map(|(n, v)| format!("{n} = {v}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    match problem
-        .with_parameters(values)
-        .and_then(|p| p.root_problem())
-    {
-        Ok(p) => Ok(Some(p)),
-        Err(ProblemError::NoDelayBranch { .. }) => Ok(None),
-        Err(ProblemError::Invalid {
-            file,
-            field,
-            message,
-        }) => Err(ProblemError::Invalid {
-            file,
-            field,
-            message: format!("at {}: {message}", at()),
-        }
-        .into()),
-        Err(e) => Err(e.into()),
-    }
 }
 
 /// Checks that every name is a parameter of the file (exit 2 naming it otherwise).

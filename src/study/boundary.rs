@@ -11,17 +11,18 @@
 //! data), a curve in the plane; it is traced with the same machinery as the system
 //! `(h(0; x, y), omega) = 0`.
 //!
-//! For a linear system, `h` is the exact expansion of `det M(s)` held by the spectral crate's
-//! problem, so `F = 0` is `M(i omega; x, y)` singular.
+//! `h`, `dh/ds` and the parameter derivatives come from [`Family2::sample`]: for a linear
+//! system `h = det M(s)` (an expansion or an LU determinant, as the family evaluates it), so
+//! `F = 0` is `M(i omega; x, y)` singular.
 //!
 //! # Continuation
 //! The unknowns are scaled to the box, `u = ((x - x_min)/L_x, (y - y_min)/L_y, omega/W)`.
 //! Pseudo-arclength (Keller 1977; Allgower & Georg, *Introduction to Numerical Continuation
 //! Methods*, SIAM 2003, ch. 2): the tangent `t` is the cross product of the two rows of the
 //! Jacobian `dF/du` (oriented like the previous one), the predictor `u + ds t`, and Newton
-//! corrects on `(F(u), t . (u - u_pred)) = 0`. `dF/domega` is exact (`i h'(s)`); the parameter
-//! derivatives are central differences of the family at the fixed `s` (the family is only known
-//! as a map to problems). The step `ds` halves when Newton fails or the tangent turns more than
+//! corrects on `(F(u), t . (u - u_pred)) = 0`. `dF/domega` is `i h'(s)`; the parameter
+//! derivatives are the family's ([`Family2::sample`]: central differences at the fixed `s`
+//! with steps `1e-7` of the box, or closed forms). The step `ds` halves when Newton fails or the tangent turns more than
 //! [`TraceOptions::max_turn`], and grows after quick convergence.
 //!
 //! A curve ends where it leaves the box (the last point is solved on the box edge), where
@@ -34,7 +35,9 @@
 //! Every traced point is confirmed by an argument-principle count
 //! (`spectral::roots::count_roots`) on a small box around `i omega` (half-width
 //! [`TraceOptions::confirm_radius`] `max(1, omega)`) that straddles the axis: it must hold
-//! exactly the one root traced (two when `omega` is below the box, a pair).
+//! exactly the one root traced (two when `omega` is below the box, a pair). The count is of
+//! [`Family2::at`]'s characteristic function, the one the grid certifies, whatever
+//! [`Family2::sample`] evaluates.
 
 use nalgebra::{Matrix3, Vector3};
 use num_complex::Complex64;
@@ -122,12 +125,6 @@ impl Curve<'_> {
         )
     }
 
-    fn h(&self, x: f64, y: f64, s: Complex64) -> Option<(Complex64, Complex64)> {
-        let p = self.family.at(x, y).ok()??;
-        let (h, dh) = p.characteristic().eval_with_derivative(s);
-        (h.is_finite() && dh.is_finite()).then_some((h, dh))
-    }
-
     fn s(&self, omega: f64) -> Complex64 {
         match self.kind {
             CurveKind::Hopf => Complex64::new(0.0, omega),
@@ -139,13 +136,15 @@ impl Curve<'_> {
     fn eval(&self, u: &Vector3<f64>) -> Option<(Vector3<f64>, [Vector3<f64>; 2])> {
         let (x, y, omega) = self.params(u);
         let s = self.s(omega);
-        let (h, dh) = self.h(x, y, s)?;
         let lx = self.x.max - self.x.min;
         let ly = self.y.max - self.y.min;
-        let dx = 1e-7 * lx;
-        let dy = 1e-7 * ly;
-        let hx = (self.h(x + dx, y, s)?.0 - self.h(x - dx, y, s)?.0) / (2.0 * dx) * lx;
-        let hy = (self.h(x, y + dy, s)?.0 - self.h(x, y - dy, s)?.0) / (2.0 * dy) * ly;
+        let sample = self.family.sample(x, y, s, 1e-7 * lx, 1e-7 * ly).ok()??;
+        if !sample.is_finite() {
+            return None;
+        }
+        let (h, dh) = (sample.h, sample.dh_ds);
+        let hx = sample.dh_dx * lx;
+        let hy = sample.dh_dy * ly;
         let k = 1.0 / self.scale;
         match self.kind {
             CurveKind::Hopf => {
@@ -373,11 +372,11 @@ pub fn trace_all(
             let seed = [sx, sy, omega];
             let w = seed[2].max(1.0);
             let u0 = Vector3::new((seed[0] - x.min) / lx, (seed[1] - y.min) / ly, seed[2] / w);
-            let scale = family.at(seed[0], seed[1]).ok().flatten().map_or(1.0, |p| {
-                p.characteristic()
-                    .scale(Complex64::new(0.0, seed[2]))
-                    .max(f64::MIN_POSITIVE)
-            });
+            let scale = family
+                .scale(seed[0], seed[1], Complex64::new(0.0, seed[2]))
+                .ok()
+                .flatten()
+                .map_or(1.0, |v| v.max(f64::MIN_POSITIVE));
             let curve = Curve {
                 family,
                 x,
