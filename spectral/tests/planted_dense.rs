@@ -88,3 +88,46 @@ fn lu_and_expansion_agree_on_a_dense_system() {
         "{a} {b}"
     );
 }
+
+/// `auto` prices an evaluation of the LU determinant by measuring it (tens of microseconds at
+/// 24 states, against the tens of nanoseconds of a quasi-polynomial the constants assume), so it
+/// takes the collocation on a region of a dense system, certifies every planted root there, and
+/// does not fall back to QPmR's grid (which priced as a quasi-polynomial looked cheaper).
+#[test]
+fn auto_prices_the_lu_determinant_and_takes_the_collocation() {
+    use spectral::roots::auto::CostEstimate;
+    use spectral::roots::{finder_by_name, Region};
+    let p = planted_dense_system(24, &[1.0, 2.0], 3);
+    let problem = Problem::from_system_determinant(p.system.clone());
+    let region = Region::new(-1.0, 1.0, 0.0, 6.0).unwrap();
+    let estimate = CostEstimate::new(&problem, &region);
+    assert!(estimate.evaluation_s > 0.0);
+    assert!(
+        estimate.qpmr_s > estimate.spectral_s.unwrap(),
+        "{}",
+        estimate.describe()
+    );
+    let r = finder_by_name("auto")
+        .unwrap()
+        .find(&problem, &region)
+        .unwrap();
+    assert!(r.notes[0].starts_with("auto: spectral ("), "{:?}", r.notes);
+    assert!(r.certified, "{:?}", r.notes);
+    let planted = p.roots_in(-1.0, 0.0, 6.0);
+    let inside: Vec<_> = planted
+        .iter()
+        .filter(|s| s.re <= 1.0 && s.im >= 0.0 && s.im <= 6.0)
+        .collect();
+    assert_eq!(r.roots.len(), inside.len(), "{:?}", r.notes);
+    for s in inside {
+        assert!(
+            r.roots.iter().any(|x| (x.value - s).norm() < 1e-7),
+            "planted root {s} not listed"
+        );
+    }
+    // A quasi-polynomial keeps the measured constants: no timing enters its choice.
+    let q =
+        spectral::QuasiPolynomial::new(vec![0.0, 1.0], vec![vec![0.0, 1.0], vec![1.0]]).unwrap();
+    let qp = Problem::from_quasi_polynomial(q);
+    assert_eq!(CostEstimate::new(&qp, &region).evaluation_s, 0.0);
+}

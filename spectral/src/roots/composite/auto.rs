@@ -44,6 +44,17 @@
 //!   [`QPMR_NS_PER_POINT`] = 150, the dearer case, so that small problems lean to spectral.
 //!
 //! The estimate only has to tell milliseconds from seconds.
+//!
+//! # The cost of one evaluation
+//! The constants above are for quasi-polynomials, whose evaluation costs tens of nanoseconds.
+//! `det M(s)` by LU costs `O(n^3)` per evaluation (about 30 µs at 32 states), so the estimates
+//! of every other characteristic function also use the **measured** time of one evaluation
+//! `t_h` (the median of
+//! [`TIMED_EVALUATIONS`] evaluations of `h` and `h'` inside the region): QPmR costs at least
+//! [`QPMR_EVALUATIONS_PER_POINT`] `t_h` per grid point, and spectral adds its argument-principle
+//! count, about `4 span / pi` samples per unit of the region's perimeter (the count's first pass,
+//! [`crate::roots::argument`]) at `t_h` each. After the run, a note says when the chosen
+//! method's estimate was off by more than 3x.
 
 use std::time::Instant;
 
@@ -62,6 +73,33 @@ pub const EIG_COMPLEX_NS: f64 = 2.5;
 pub const QPMR_NS_PER_POINT: f64 = 150.0;
 /// Spectral is used below this estimated time (seconds) even when QPmR is estimated cheaper.
 pub const SPECTRAL_AFFORDABLE_S: f64 = 0.05;
+/// Evaluations of `h` per point of QPmR's first grid over a whole run (refined grids, Newton
+/// polish, the count): 11 million for 2.1 million points on a 32-state LU determinant.
+pub const QPMR_EVALUATIONS_PER_POINT: f64 = 5.0;
+/// Evaluations timed to measure the cost of one.
+pub const TIMED_EVALUATIONS: usize = 9;
+
+/// The median wall time of one evaluation of `(h, h')` at points spread over `region`, in
+/// seconds.
+pub fn evaluation_time(problem: &Problem, region: &Region) -> f64 {
+    let q = problem.characteristic();
+    let mut times: Vec<f64> = (0..TIMED_EVALUATIONS)
+        .map(|k| {
+            let t = (k as f64 + 0.5) / TIMED_EVALUATIONS as f64;
+            let s = num_complex::Complex64::new(
+                region.re_min + t * region.width(),
+                region.im_min
+                    + ((k * 5) % TIMED_EVALUATIONS) as f64 / TIMED_EVALUATIONS as f64
+                        * region.height(),
+            );
+            let start = Instant::now();
+            std::hint::black_box(q.eval_with_derivative(std::hint::black_box(s)));
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
 
 /// The two cost estimates `auto` chooses from (module docs).
 #[derive(Debug, Clone, PartialEq)]
@@ -77,6 +115,9 @@ pub struct CostEstimate {
     pub qpmr_points: f64,
     /// Estimated QPmR time in seconds.
     pub qpmr_s: f64,
+    /// The measured time of one evaluation of `h` (seconds; 0 for a quasi-polynomial, whose
+    /// evaluations the constants already price).
+    pub evaluation_s: f64,
 }
 
 impl CostEstimate {
@@ -95,6 +136,17 @@ impl CostEstimate {
         let spectral_within_budget = system
             .as_ref()
             .is_ok_and(|system| plan(system, region, &defaults).is_ok());
+        // A quasi-polynomial's evaluation is what the constants were measured with: keep them
+        // (and the choice deterministic); an LU determinant's is measured.
+        let measured = problem.characteristic().as_quasi_polynomial().is_none();
+        let evaluation_s = if measured {
+            evaluation_time(problem, region)
+        } else {
+            0.0
+        };
+        let span = problem.characteristic().delay_span().max(1.0);
+        let count_samples =
+            2.0 * (region.width() + region.height()) * 4.0 * span / std::f64::consts::PI;
         let spectral_s = spectral.as_ref().ok().map(|p| {
             let per = if p.shifted() {
                 EIG_COMPLEX_NS
@@ -102,15 +154,18 @@ impl CostEstimate {
                 EIG_REAL_NS
             };
             p.windows.len() as f64 * (p.size as f64).powi(3) * per * 1e-9
+                + count_samples * evaluation_s
         });
         let ds = default_grid_step(problem.characteristic(), region);
         let qpmr_points = (region.width() / ds + 7.0) * (region.height() / ds + 7.0);
+        let per_point = (QPMR_NS_PER_POINT * 1e-9).max(QPMR_EVALUATIONS_PER_POINT * evaluation_s);
         Self {
             spectral,
             spectral_within_budget,
             spectral_s,
             qpmr_points,
-            qpmr_s: qpmr_points * QPMR_NS_PER_POINT * 1e-9,
+            qpmr_s: qpmr_points * per_point,
+            evaluation_s,
         }
     }
 
@@ -154,9 +209,14 @@ impl CostEstimate {
             (Ok(_), None) => "spectral: no estimate".into(),
         };
         format!(
-            "{spectral}; QPmR: grid of {:.1e} points, est. {}",
+            "{spectral}; QPmR: grid of {:.1e} points, est. {}; one evaluation of h {}",
             self.qpmr_points,
-            seconds(self.qpmr_s)
+            seconds(self.qpmr_s),
+            if self.evaluation_s > 0.0 {
+                seconds(self.evaluation_s)
+            } else {
+                "as the constants".into()
+            }
         )
     }
 }
@@ -195,6 +255,7 @@ impl RootFinder for AutoFinder {
                     r.method = "auto".into();
                     r.notes.insert(0, format!("auto: spectral ({why})"));
                     r.stats.wall_time_s = start.elapsed().as_secs_f64();
+                    note_misestimate(&mut r, "spectral", estimate.spectral_s);
                     return Ok(r);
                 }
                 Ok(spectral) => {
@@ -216,6 +277,26 @@ impl RootFinder for AutoFinder {
         r.method = "auto".into();
         r.notes.insert(0, format!("auto: qpmr ({why})"));
         r.stats.wall_time_s = start.elapsed().as_secs_f64();
+        note_misestimate(&mut r, "QPmR", Some(estimate.qpmr_s));
         Ok(r)
+    }
+}
+
+/// Says so in the notes when the chosen method took more than 3x its estimate or less than a
+/// third of it (times under 10 ms are noise and not compared).
+fn note_misestimate(r: &mut RootsResult, method: &str, estimate: Option<f64>) {
+    let Some(estimate) = estimate else {
+        return;
+    };
+    let actual = r.stats.wall_time_s;
+    if actual.max(estimate) < 0.01 {
+        return;
+    }
+    if actual > 3.0 * estimate || actual < estimate / 3.0 {
+        r.notes.push(format!(
+            "auto: the {method} estimate was off by more than 3x ({} estimated, {} taken)",
+            seconds(estimate),
+            seconds(actual)
+        ));
     }
 }
