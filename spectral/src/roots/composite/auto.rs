@@ -16,7 +16,8 @@
 //! `auto` uses spectral for a retarded problem with a system when its plan fits the default
 //! spectral budget ([`crate::roots::SpectralOptions::max_work`]) and its estimate is below
 //! [`SPECTRAL_AFFORDABLE_S`] or below QPmR's; QPmR otherwise (and for neutral problems, and
-//! when the spectral result does not certify). The choice and both estimates are the first
+//! when the spectral result does not certify, unless QPmR is estimated over
+//! [`QPMR_FALLBACK_MAX_S`]: then the uncertified spectral result is returned, saying so). The choice and both estimates are the first
 //! entry of [`crate::roots::RootsResult::notes`], e.g. on the 8-delay benchmark of Vyhlidal & Zitek
 //! (2009) over `[-4.5, 2.5] x [0, 50]`:
 //!
@@ -76,6 +77,9 @@ pub const SPECTRAL_AFFORDABLE_S: f64 = 0.05;
 /// Evaluations of `h` per point of QPmR's first grid over a whole run (refined grids, Newton
 /// polish, the count): 11 million for 2.1 million points on a 32-state LU determinant.
 pub const QPMR_EVALUATIONS_PER_POINT: f64 = 5.0;
+/// QPmR is not run as the fallback of an uncertified spectral result when estimated longer
+/// than this (seconds).
+pub const QPMR_FALLBACK_MAX_S: f64 = 30.0;
 /// Evaluations timed to measure the cost of one.
 pub const TIMED_EVALUATIONS: usize = 9;
 
@@ -257,6 +261,21 @@ impl RootFinder for AutoFinder {
                     r.stats.wall_time_s = start.elapsed().as_secs_f64();
                     note_misestimate(&mut r, "spectral", estimate.spectral_s);
                     return Ok(r);
+                }
+                Ok(mut spectral) if estimate.qpmr_s > QPMR_FALLBACK_MAX_S => {
+                    // QPmR's grid would take far longer than anyone waits for a fallback: the
+                    // uncertified spectral result, saying why.
+                    spectral.method = "auto".into();
+                    spectral.notes.insert(
+                        0,
+                        format!(
+                            "auto: spectral, not certified; no qpmr fallback (estimated {}, over {} s) ({why})",
+                            seconds(estimate.qpmr_s),
+                            QPMR_FALLBACK_MAX_S
+                        ),
+                    );
+                    spectral.stats.wall_time_s = start.elapsed().as_secs_f64();
+                    return Ok(spectral);
                 }
                 Ok(spectral) => {
                     let mut r = Qpmr::default().find(problem, region)?;
