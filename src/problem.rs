@@ -587,18 +587,11 @@ pub fn spectral_problem_of(
             }
         });
     }
-    let dense = system.to_dense();
-    match dense.try_characteristic_quasi_polynomial() {
-        Ok(qp) => Ok(RootProblem::from_system_with_expansion(dense, qp)),
-        Err(spectral::SpectralError::ExpansionTooLarge { .. }) => {
-            Ok(RootProblem::from_system_determinant(dense))
-        }
-        Err(e) => Err(ProblemError::Invalid {
-            file: file.to_path_buf(),
-            field: "linear_system".into(),
-            message: e.to_string(),
-        }),
-    }
+    RootProblem::try_from_system(system.to_dense()).map_err(|e| ProblemError::Invalid {
+        file: file.to_path_buf(),
+        field: "linear_system".into(),
+        message: e.to_string(),
+    })
 }
 
 /// A `[nonlinear_system]` file is read by [`crate::nonlinear::file`]; `None` for other files.

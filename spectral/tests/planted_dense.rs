@@ -64,20 +64,21 @@ fn certified_rightmost_root_is_the_planted_one() {
 }
 
 /// The LU determinant and the exact expansion of `det M(s)` (two independent evaluations)
-/// certify the same planted root of a 12-state dense system.
+/// certify the same planted root of a 10-state dense system.
 #[test]
 fn lu_and_expansion_agree_on_a_dense_system() {
-    let p = planted_dense_system(12, &[1.0, 1.7], 11);
+    // 10 states: the expansion is within its own budget (not within the root problems' choice,
+    // which takes LU from about 8 states on), so it is asked for explicitly.
+    let p = planted_dense_system(10, &[1.0, 1.7], 11);
     let lu = rightmost(
         &Problem::from_system_determinant(p.system.clone()),
         &RightmostOptions::default(),
     )
     .unwrap();
-    let expanded = rightmost(
-        &Problem::from_system(p.system.clone()),
-        &RightmostOptions::default(),
-    )
-    .unwrap();
+    let expansion = p.system.try_characteristic_quasi_polynomial().unwrap();
+    let expanded_problem = Problem::from_system_with_expansion(p.system.clone(), expansion);
+    assert!(expanded_problem.quasi_polynomial().is_some());
+    let expanded = rightmost(&expanded_problem, &RightmostOptions::default()).unwrap();
     assert!(lu.certified && expanded.certified);
     let (a, b) = (
         lu.rightmost.unwrap().value,
@@ -130,4 +131,19 @@ fn auto_prices_the_lu_determinant_and_takes_the_collocation() {
         spectral::QuasiPolynomial::new(vec![0.0, 1.0], vec![vec![0.0, 1.0], vec![1.0]]).unwrap();
     let qp = Problem::from_quasi_polynomial(q);
     assert_eq!(CostEstimate::new(&qp, &region).evaluation_s, 0.0);
+}
+
+/// The root problem's choice: the exact expansion while it is cheap to build (6 states with two
+/// delays: 1e4 products), the LU determinant once the build would cost more than about 10 ms
+/// (12 states: 6e6 products, about 0.7 s), whatever the expansion's own budget allows.
+#[test]
+fn root_problems_expand_only_when_the_build_is_cheap() {
+    use spectral::budget::ROOT_PROBLEM_EXPANSION_WORK;
+    let small = planted_dense_system(6, &[1.0, 2.0], 2).system;
+    assert!(small.expansion_cost().0 <= ROOT_PROBLEM_EXPANSION_WORK);
+    assert!(Problem::from_system(small).quasi_polynomial().is_some());
+    let large = planted_dense_system(12, &[1.0, 2.0], 2).system;
+    assert!(large.expansion_cost().0 > ROOT_PROBLEM_EXPANSION_WORK);
+    assert!(Problem::from_system(large.clone()).quasi_polynomial().is_none());
+    assert!(Problem::try_from_system(large).unwrap().quasi_polynomial().is_none());
 }

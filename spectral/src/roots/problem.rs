@@ -4,6 +4,7 @@
 use nalgebra::DMatrix;
 
 use super::exact_zero;
+use crate::budget::ROOT_PROBLEM_EXPANSION_WORK;
 use crate::characteristic::{Characteristic, Determinant};
 use crate::error::SpectralError;
 use crate::linear_system::{DelayedTerm, LinearDelaySystem, NumericalRange, MAX_EXPANSION_DIM};
@@ -38,6 +39,12 @@ enum Function {
     Sparse(Box<SparseDeterminant>),
 }
 
+/// True when the exact expansion of `det M(s)` is worth building for a root problem: at most
+/// [`MAX_EXPANSION_DIM`] states and [`ROOT_PROBLEM_EXPANSION_WORK`] estimated products.
+fn expansion_pays(system: &LinearDelaySystem) -> bool {
+    system.dim() <= MAX_EXPANSION_DIM && system.expansion_cost().0 <= ROOT_PROBLEM_EXPANSION_WORK
+}
+
 /// Largest system whose numerical-range bounds [`Problem::root_box`] computes.
 pub const MAX_NUMERICAL_RANGE_DIM: usize = 512;
 
@@ -47,11 +54,11 @@ pub const MAX_COMPANION_ENTRIES: usize = 32_000_000;
 
 impl Problem {
     /// A problem given by its linear delay system: its characteristic function is the exact
-    /// expansion of `det M(s)` when the system has at most
-    /// [`MAX_EXPANSION_DIM`] states and the expansion fits its budget, and [`Determinant`]
-    /// (`det M(s)` by LU) otherwise.
+    /// expansion of `det M(s)` when the system has at most [`MAX_EXPANSION_DIM`] states and the
+    /// expansion's estimated work is within [`ROOT_PROBLEM_EXPANSION_WORK`] (about 10 ms to
+    /// build), and [`Determinant`] (`det M(s)` by LU) otherwise.
     pub fn from_system(system: LinearDelaySystem) -> Self {
-        if system.dim() <= MAX_EXPANSION_DIM {
+        if expansion_pays(&system) {
             if let Ok(q) = system.try_characteristic_quasi_polynomial() {
                 return Self::from_system_with_expansion(system, q);
             }
@@ -66,7 +73,7 @@ impl Problem {
     /// # Errors
     /// [`SpectralError::ExpansionOverflow`].
     pub fn try_from_system(system: LinearDelaySystem) -> Result<Self, SpectralError> {
-        if system.dim() > MAX_EXPANSION_DIM {
+        if !expansion_pays(&system) {
             return Ok(Self::from_system_determinant(system));
         }
         match system.try_characteristic_quasi_polynomial() {
