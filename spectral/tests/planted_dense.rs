@@ -144,6 +144,11 @@ fn root_problems_expand_only_when_the_build_is_cheap() {
     assert!(Problem::from_system(small).quasi_polynomial().is_some());
     let large = planted_dense_system(12, &[1.0, 2.0], 2).system;
     assert!(large.expansion_cost().0 > ROOT_PROBLEM_EXPANSION_WORK);
-    assert!(Problem::from_system(large.clone()).quasi_polynomial().is_none());
-    assert!(Problem::try_from_system(large).unwrap().quasi_polynomial().is_none());
+    assert!(Problem::from_system(large.clone())
+        .quasi_polynomial()
+        .is_none());
+    assert!(Problem::try_from_system(large)
+        .unwrap()
+        .quasi_polynomial()
+        .is_none());
 }

@@ -76,12 +76,12 @@ impl Determinant {
         let n = self.system.dim();
         let m = self.system.characteristic_matrix(s);
         let norm_m = (0..n)
-            .map(|i| m.row(i).iter().map(|z| z.norm()).sum::<f64>())
+            .map(|i| m.row(i).iter().map(modulus).sum::<f64>())
             .fold(0.0, f64::max);
-        let max_m = m.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let max_m = m.iter().map(modulus).fold(0.0, f64::max);
         let lu = m.lu();
         let det = lu.determinant();
-        let max_u = lu.u().iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let max_u = lu.u().iter().map(modulus).fold(0.0, f64::max);
         let rho = if max_m > 0.0 {
             (max_u / max_m).max(1.0)
         } else {
@@ -94,7 +94,7 @@ impl Determinant {
             Some(inv) => {
                 let d = det.norm();
                 (0..n)
-                    .map(|j| inv.column(j).iter().map(|z| z.norm()).sum::<f64>() * d)
+                    .map(|j| inv.column(j).iter().map(modulus).sum::<f64>() * d)
                     .fold(0.0, f64::max)
             }
             // Singular to working precision: Hadamard's bound on the cofactors (the product of
@@ -177,6 +177,18 @@ struct Factorised {
 }
 
 /// The `i`-th row sum of `|L U|`, which is `|P M|`'s: the rows of `M` permuted.
+/// `|z|` as `sqrt(re^2 + im^2)`, `hypot`'s care for overflow and underflow only where the
+/// square is not a normal number: the scales of a sample sum `n^2` moduli, and `hypot` was a
+/// sixth of a 20-state chart's time.
+fn modulus(z: &Complex64) -> f64 {
+    let r = z.norm_sqr();
+    if r.is_normal() {
+        r.sqrt()
+    } else {
+        z.norm()
+    }
+}
+
 fn m_row_sum(lu: &nalgebra::linalg::LU<Complex64, nalgebra::Dyn, nalgebra::Dyn>, i: usize) -> f64 {
     let (l, u) = (lu.l(), lu.u());
     (0..u.ncols())
