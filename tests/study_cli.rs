@@ -514,3 +514,35 @@ fn sweep_and_chart_take_systems_above_the_expansion_limit() {
         }
     }
 }
+
+/// A sweep of a neutral file carries each point's error bar, and its abscissa is the root right
+/// of the chain bound that `dde abscissa` certifies (the point at `a = 0.3` is the file
+/// `tests/data/neutral_two_delays.toml`: the root -0.19990011138 + 21.9016483i), not the chain
+/// bound 2e-3 below it.
+#[test]
+fn a_neutral_sweep_carries_error_bars_and_finds_the_root_right_of_the_chains() {
+    let out = dde(&[
+        "sweep",
+        "tests/data/neutral_two_delays_swept.toml",
+        "--vary",
+        "a=0.2,0.4,5",
+        "--json",
+    ]);
+    let v: Value = serde_json::from_slice(ok(&out)).unwrap();
+    let pts = v["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 5);
+    for p in pts {
+        let e = p["abscissa_error"].as_f64().expect("an error bar");
+        assert!((0.0..1e-6).contains(&e), "{p}");
+        assert_eq!(p["certified"], true, "{p}");
+    }
+    let mid = &pts[2];
+    assert!(
+        (mid["abscissa"].as_f64().unwrap() + 0.19990011138).abs() < 1e-10,
+        "{mid}"
+    );
+    assert!(
+        (mid["rightmost"]["im"].as_f64().unwrap() - 21.9016483).abs() < 1e-6,
+        "{mid}"
+    );
+}

@@ -76,6 +76,7 @@ pub(crate) const SWEEP_UNITS: &[(&str, &str)] = &[
 pub(crate) const STUDY_SWEEP_UNITS: &[(&str, &str)] = &[
     ("value", "the parameter's unit"),
     ("abscissa", "1/s"),
+    ("abscissa_error", "1/s"),
     ("re", "1/s"),
     ("im", "rad/s"),
     ("omega", "rad/s"),

@@ -186,6 +186,7 @@ pub(crate) fn sweep_json(file: &str, axis: &Axis, s: &FamilySweep) -> Value {
         "points": s.points.iter().map(|p| json!({
             "value": p.value,
             "abscissa": p.abscissa,
+            "abscissa_error": p.abscissa_error,
             "stable": p.stable,
             "certified": p.certified,
             "exists": p.exists(),

@@ -74,8 +74,8 @@ fn unbits(v: &Value) -> Option<f64> {
     v.as_u64().map(f64::from_bits)
 }
 
-/// A point as stored in a part: `[index, abscissa, re, im, certified, stable, warm,
-/// evaluations]`, the floats as bit patterns (`null` when absent).
+/// A point as stored in a part: `[index, value, abscissa, re, im, certified, stable, warm,
+/// evaluations, abscissa_error]`, the floats as bit patterns (`null` when absent).
 pub fn point_to_part(index: usize, p: &Point) -> Value {
     json!([
         index,
@@ -87,13 +87,14 @@ pub fn point_to_part(index: usize, p: &Point) -> Value {
         p.stable,
         p.warm_started,
         p.evaluations,
+        p.abscissa_error.map(bits),
     ])
 }
 
 /// The inverse of [`point_to_part`]: `(index, point)`.
 pub fn point_from_part(v: &Value) -> Option<(usize, Point)> {
     let a = v.as_array()?;
-    if a.len() != 9 {
+    if a.len() != 10 {
         return None;
     }
     let opt = |x: &Value| -> Option<Option<f64>> {
@@ -112,6 +113,7 @@ pub fn point_from_part(v: &Value) -> Option<(usize, Point)> {
         Point {
             value: unbits(&a[1])?,
             abscissa: opt(&a[2])?,
+            abscissa_error: opt(&a[9])?,
             rightmost,
             certified: a[5].as_bool()?,
             stable: if a[6].is_null() {

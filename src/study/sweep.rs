@@ -101,6 +101,9 @@ pub struct Point {
     pub value: f64,
     /// The spectral abscissa; `None` when the family has no member here.
     pub abscissa: Option<f64>,
+    /// Its error bound (for a neutral member whose abscissa is the chain bound, the distance to
+    /// the counted line).
+    pub abscissa_error: Option<f64>,
     /// The rightmost root (`Im >= 0`), when there is one.
     pub rightmost: Option<Complex64>,
     /// True when the argument principle certified the abscissa.
@@ -123,6 +126,7 @@ impl Point {
         Point {
             value,
             abscissa: None,
+            abscissa_error: None,
             rightmost: None,
             certified: false,
             stable: None,
@@ -356,6 +360,7 @@ pub fn points(
                         Point {
                             value,
                             abscissa: Some(a.abscissa),
+                            abscissa_error: Some(a.abscissa_error),
                             rightmost: a.rightmost.map(|r| r.value),
                             certified: a.certified,
                             stable: a.stable,
