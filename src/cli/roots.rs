@@ -144,7 +144,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
             "certified": result.certified,
             "stop_reason": result.stop_reason.to_string(),
             "chain_bound": result.chain_bound,
-            "chain_bound_exact": rp.characteristic().chain_bound().map(|c| c.1),
+            "chain_bound_exact": rp.chain_bound().map(|c| c.1),
             "notes": json::notes(&result.notes),
             "stats": stats_json(&result.stats),
         });
@@ -166,7 +166,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         ),
         format!("stopped    {}", result.stop_reason),
     ];
-    if let Some((c, exact)) = rp.characteristic().chain_bound() {
+    if let Some((c, exact)) = rp.chain_bound() {
         out.push(format!(
             "c_D        {} ({}: every neutral root chain has Re s <= c_D)",
             fmt_num(c),

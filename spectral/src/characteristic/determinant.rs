@@ -7,7 +7,7 @@ use num_complex::Complex64;
 
 use super::{Characteristic, Sample};
 use crate::linear_system::LinearDelaySystem;
-use crate::quasi_polynomial::DelayType;
+use crate::quasi_polynomial::{exp_neg, DelayType};
 
 /// `det M(s)` of a linear delay system, by LU decomposition (module docs).
 #[derive(Debug, Clone, PartialEq)]
@@ -116,6 +116,31 @@ impl Determinant {
             scale,
             floor,
         }
+    }
+
+    /// `tr(M^{-1} M'(s)) = tr(M^{-1}) + sum_k tau_k e^{-s tau_k} tr(M^{-1} A_k)`, with
+    /// `tr(M^{-1} A_k) = sum_ij (M^{-1})_ij (A_k)_ji` over the real matrices' nonzeros: no
+    /// complex `M'(s)` is formed.
+    fn trace_of_inverse_times_derivative(
+        &self,
+        inv: &DMatrix<Complex64>,
+        s: Complex64,
+    ) -> Complex64 {
+        let n = self.system.dim();
+        let mut t: Complex64 = (0..n).map(|i| inv[(i, i)]).sum();
+        for term in self.system.delayed() {
+            let mut acc = Complex64::new(0.0, 0.0);
+            for i in 0..n {
+                for j in 0..n {
+                    let a = term.matrix[(j, i)];
+                    if a != 0.0 {
+                        acc += inv[(i, j)] * a;
+                    }
+                }
+            }
+            t += exp_neg(s, term.tau) * term.tau * acc;
+        }
+        t
     }
 
     /// `M''(s) = -sum_k tau_k^2 A_k e^{-s tau_k}`.
@@ -261,10 +286,10 @@ impl Characteristic for Determinant {
         let f = self.factorised(s);
         // (det M)' = det M tr(M^{-1} M') (Jacobi's formula), the trace from the inverse the
         // scale needs anyway: sum_ij (M^{-1})_ij M'_ji, no further solve.
-        let inverse_trace = f.inverse.as_ref().map(|inv| {
-            inv.component_mul(&self.system.characteristic_matrix_derivative(s).transpose())
-                .sum()
-        });
+        let inverse_trace = f
+            .inverse
+            .as_ref()
+            .map(|inv| self.trace_of_inverse_times_derivative(inv, s));
         let dh = match inverse_trace.or_else(|| {
             f.lu.solve(&self.system.characteristic_matrix_derivative(s))
                 .map(|x| x.trace())

@@ -29,6 +29,9 @@ pub struct Problem {
     known_zero_root: Option<String>,
     /// The numerical-range bounds of the system, computed on first use ([`Problem::root_box`]).
     numerical_range: std::sync::OnceLock<Option<NumericalRange>>,
+    /// The nominal chain bound, computed once (a commensurate one costs an eigenproblem of up to
+    /// 320 dimensions).
+    chain: std::sync::OnceLock<Option<(f64, bool)>>,
 }
 
 /// The characteristic function a [`Problem`] holds.
@@ -94,6 +97,7 @@ impl Problem {
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
             numerical_range: std::sync::OnceLock::new(),
+            chain: std::sync::OnceLock::new(),
         }
     }
 
@@ -110,6 +114,7 @@ impl Problem {
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
             numerical_range: std::sync::OnceLock::new(),
+            chain: std::sync::OnceLock::new(),
         }
     }
 
@@ -124,6 +129,7 @@ impl Problem {
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
             numerical_range: std::sync::OnceLock::new(),
+            chain: std::sync::OnceLock::new(),
         }
     }
 
@@ -142,6 +148,7 @@ impl Problem {
             companion: std::sync::OnceLock::new(),
             known_zero_root: None,
             numerical_range: std::sync::OnceLock::new(),
+            chain: std::sync::OnceLock::new(),
         })
     }
 
@@ -238,10 +245,12 @@ impl Problem {
 
     /// For a neutral problem, the chain bound `(c_D, exact)` ([`crate::roots::chain_bound`]).
     pub fn chain_bound(&self) -> Option<(f64, bool)> {
-        if self.characteristic().degree() == 0 {
-            return None;
-        }
-        self.characteristic().chain_bound()
+        *self.chain.get_or_init(|| {
+            if self.characteristic().degree() == 0 {
+                return None;
+            }
+            self.characteristic().chain_bound()
+        })
     }
 }
 

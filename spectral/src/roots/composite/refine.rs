@@ -137,21 +137,6 @@ impl RootFinder for NewtonFinder {
             roots.extend(p.into_iter().map(|(_, r)| r));
             a = certify(q, region, roots, &self.argument);
         }
-        stats.evaluations += a.evaluations;
-        let stop_reason = a.stop_reason();
-        notes.extend(a.notes);
-        stats.wall_time_s = start.elapsed().as_secs_f64();
-        Ok(RootsResult {
-            method: "newton".into(),
-            region: *region,
-            counted_region: a.counted_region,
-            stop_reason,
-            roots: a.roots,
-            count: a.count,
-            certified: a.certified,
-            stats,
-            notes,
-            chain_bound: q.chain_bound().filter(|_| q.degree() > 0).map(|c| c.0),
-        })
+        Ok(a.into_result("newton", problem, region, stats, notes, start))
     }
 }

@@ -184,7 +184,7 @@ pub struct StrongAbscissa {
 const NEUTRAL_TOLERANCE: f64 = 1e-6;
 
 /// Largest `R(c) tau_max` of a rectangle counted to tighten a neutral abscissa.
-const NEUTRAL_MAX_TURNS: f64 = 5e4;
+const NEUTRAL_MAX_TURNS: f64 = 1e4;
 
 /// Most Newton starts on the chains per tightening of a neutral abscissa.
 const NEUTRAL_MAX_STARTS: usize = 20_000;

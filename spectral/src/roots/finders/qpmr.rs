@@ -433,7 +433,9 @@ impl Qpmr {
                 notes.push(format!(
                     "stopped refining: a grid of step {ds:.3e} needs {needed} bytes, over the budget of {budget}"
                 ));
-                return Ok(finish(q, region, last_roots, stats, notes, start, opts));
+                return Ok(finish(
+                    problem, region, last_roots, stats, notes, start, opts,
+                ));
             }
             let mut seeds = Vec::new();
             for tile in grid.tiles(opts.max_grid_points) {
@@ -499,7 +501,7 @@ impl Qpmr {
                     stats,
                     stop_reason,
                     notes,
-                    chain_bound: q.chain_bound().filter(|_| q.degree() > 0).map(|c| c.0),
+                    chain_bound: problem.chain_bound().map(|c| c.0),
                 });
             }
             notes.push(format!(
@@ -514,29 +516,19 @@ impl Qpmr {
     }
 }
 
+/// The result when the grid budget is spent: the roots found, counted, never certified.
 fn finish(
-    q: &dyn Characteristic,
+    problem: &Problem,
     region: &Region,
     roots: Vec<Root>,
-    mut stats: Stats,
-    mut notes: Vec<String>,
+    stats: Stats,
+    notes: Vec<String>,
     start: Instant,
     opts: &QpmrOptions,
 ) -> RootsResult {
-    let a = certify(q, region, roots, &opts.argument);
-    stats.evaluations += a.evaluations;
-    notes.extend(a.notes);
-    stats.wall_time_s = start.elapsed().as_secs_f64();
-    RootsResult {
-        method: "qpmr".into(),
-        region: *region,
-        counted_region: a.counted_region,
-        roots: a.roots,
-        count: a.count,
-        certified: false,
-        stats,
-        stop_reason: StopReason::BudgetExhausted,
-        notes,
-        chain_bound: q.chain_bound().filter(|_| q.degree() > 0).map(|c| c.0),
-    }
+    let mut r = certify(problem.characteristic(), region, roots, &opts.argument)
+        .into_result("qpmr", problem, region, stats, notes, start);
+    r.certified = false;
+    r.stop_reason = StopReason::BudgetExhausted;
+    r
 }
