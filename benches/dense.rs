@@ -5,7 +5,9 @@
 //! - `dense_planted/rightmost/n<n>_k<k>`: the certified rightmost root by `det M(s)` by LU
 //!   (`Problem::from_system_determinant`), `n = 16, 32` states, `k = 2, 3` delays
 //!   (`1, 2` and `1, 1.7, 2.9`), seed 1 (the files of `examples/planted_dense_problem.rs`);
-//! - `dense_planted/region/n32_k2`: every root of `[-2, 1] x [0, 20]` (57 roots), `auto`.
+//! - `dense_planted/region/n32_k2`: every root of `[-2, 1] x [0, 20]` (57 roots), `auto`, with
+//!   the couplings scaled by 0.25 (`planted_dense_system_coupled`: with the default ones the
+//!   region does not certify, docs/performance.md).
 //!
 //! Before timing, each case's certified abscissa is checked against the planted value.
 //! Criterion runs 10 samples per case. Run: `cargo bench --bench dense`.
@@ -15,7 +17,7 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use spectral::roots::{finder_by_name, rightmost, Problem, Region, RightmostOptions};
-use spectral::testing::planted_dense_system;
+use spectral::testing::{planted_dense_system, planted_dense_system_coupled};
 
 const CASES: [(usize, &[f64]); 4] = [
     (16, &[1.0, 2.0]),
@@ -42,7 +44,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| rightmost(black_box(&problem), &RightmostOptions::default()).unwrap())
         });
     }
-    let p = planted_dense_system(32, &[1.0, 2.0], 1);
+    let p = planted_dense_system_coupled(32, &[1.0, 2.0], 1, 0.25);
     let problem = Problem::from_system_determinant(p.system.clone());
     let region = Region::new(-2.0, 1.0, 0.0, 20.0).expect("a region");
     let auto = finder_by_name("auto").expect("auto");

@@ -3,7 +3,7 @@
 //! methods were not designed for.
 //!
 //! ```text
-//! cargo run --release --example planted_dense_problem -- --n 32 --delays 1,2 [--seed 1] [--out DIR]
+//! cargo run --release --example planted_dense_problem -- --n 32 --delays 1,2 [--seed 1] [--coupling 1] [--out DIR]
 //! ```
 //!
 //! `DIR/dense_nN_kK.toml` (`K` the number of delays) holds the matrices as dense `[[...]]`
@@ -14,7 +14,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use spectral::testing::planted_dense_system;
+use spectral::testing::planted_dense_system_coupled;
 use spectral::DMatrix;
 
 /// The region whose roots the JSON file lists.
@@ -25,6 +25,8 @@ struct Args {
     n: usize,
     delays: Vec<f64>,
     seed: u64,
+    /// The couplings' scale (`planted_dense_system_coupled`).
+    coupling: f64,
     out: PathBuf,
 }
 
@@ -33,6 +35,7 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
         n: 32,
         delays: vec![1.0, 2.0],
         seed: 1,
+        coupling: 1.0,
         out: PathBuf::from("."),
     };
     let mut it = args.into_iter();
@@ -59,6 +62,12 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
                 }
             }
             "--seed" => a.seed = value.parse().map_err(|e| format!("--seed: {e}"))?,
+            "--coupling" => {
+                a.coupling = value.parse().map_err(|e| format!("--coupling: {e}"))?;
+                if !a.coupling.is_finite() {
+                    return Err("--coupling must be finite".into());
+                }
+            }
             "--out" => a.out = PathBuf::from(value),
             other => return Err(format!("unknown flag {other}")),
         }
@@ -77,14 +86,14 @@ fn matrix(m: &DMatrix<f64>) -> String {
 }
 
 fn write_problem(args: &Args) -> std::io::Result<(PathBuf, PathBuf)> {
-    let p = planted_dense_system(args.n, &args.delays, args.seed);
+    let p = planted_dense_system_coupled(args.n, &args.delays, args.seed, args.coupling);
     std::fs::create_dir_all(&args.out)?;
     let stem = format!("dense_n{}_k{}", args.n, args.delays.len());
     let mut toml = String::new();
     let _ = writeln!(
         toml,
-        "# spectral::testing::planted_dense_system(n = {}, delays = {:?}, seed = {}):\n# rightmost root {:e} +- {:e}i (Lambert W)",
-        args.n, args.delays, args.seed, p.rightmost.re, p.rightmost.im
+        "# spectral::testing::planted_dense_system_coupled(n = {}, delays = {:?}, seed = {}, coupling = {}):\n# rightmost root {:e} +- {:e}i (Lambert W)",
+        args.n, args.delays, args.seed, args.coupling, p.rightmost.re, p.rightmost.im
     );
     let _ = writeln!(toml, "[linear_system]\na0 = {}\n", matrix(p.system.a0()));
     for t in p.system.delayed() {
@@ -132,6 +141,7 @@ fn main() {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use spectral::testing::planted_dense_system;
 
     /// The file is read back by the `dde` parser into the same matrices, to the bit.
     #[test]
@@ -141,13 +151,22 @@ mod tests {
             n: 6,
             delays: vec![1.0, 1.7],
             seed: 4,
+            coupling: 0.5,
             out: out.clone(),
         };
         let (toml_path, _) = write_problem(&args).unwrap();
         let text = std::fs::read_to_string(&toml_path).unwrap();
         let problem = torsional_dr::problem::Problem::from_toml(&text, &toml_path).unwrap();
         let read = problem.linear_system().unwrap();
-        assert_eq!(read, planted_dense_system(6, &[1.0, 1.7], 4).system);
+        assert_eq!(
+            read,
+            planted_dense_system_coupled(6, &[1.0, 1.7], 4, 0.5).system
+        );
+        // The default coupling is planted_dense_system's.
+        assert_eq!(
+            planted_dense_system_coupled(6, &[1.0, 1.7], 4, 1.0).system,
+            planted_dense_system(6, &[1.0, 1.7], 4).system
+        );
         std::fs::remove_dir_all(out).ok();
     }
 
@@ -156,6 +175,10 @@ mod tests {
         let a =
             parse_args(["--n", "8", "--delays", "1,2.5", "--seed", "3"].map(String::from)).unwrap();
         assert_eq!((a.n, a.delays, a.seed), (8, vec![1.0, 2.5], 3));
+        assert_eq!(a.coupling, 1.0);
+        let b = parse_args(["--coupling", "0.25"].map(String::from)).unwrap();
+        assert_eq!(b.coupling, 0.25);
+        assert!(parse_args(["--coupling", "inf"].map(String::from)).is_err());
         assert!(parse_args(["--n", "1"].map(String::from)).is_err());
         assert!(parse_args(["--delays", "1,-2"].map(String::from)).is_err());
         assert!(parse_args(["--bogus", "1"].map(String::from)).is_err());

@@ -34,7 +34,9 @@ pub use chain::{
     passive_chain, passive_chain_eigenvalues, passive_chain_roots, torsional_chain, ChainParameters,
 };
 pub use planted::{planted_sparse_system, SplitMix64, PLANTED_DELAYS, PLANTED_MARGIN};
-pub use planted_dense::{planted_dense_system, PlantedDense, PLANTED_DENSE_MARGIN};
+pub use planted_dense::{
+    planted_dense_system, planted_dense_system_coupled, PlantedDense, PLANTED_DENSE_MARGIN,
+};
 
 use std::fmt;
 

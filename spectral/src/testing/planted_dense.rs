@@ -128,6 +128,25 @@ impl PlantedDense {
 /// # Panics
 /// For `n < 2`, no delays, or a delay that is not positive and finite.
 pub fn planted_dense_system(n: usize, delays: &[f64], seed: u64) -> PlantedDense {
+    planted_dense_system_coupled(n, delays, seed, 1.0)
+}
+
+/// As [`planted_dense_system`], with the couplings above the diagonal blocks scaled by
+/// `coupling` (1 in [`planted_dense_system`]). Couplings of size `O(1)` make the inverse of the
+/// triangular `M(s)` grow like `2^n`: at 32 states `M(s)` has condition numbers of `1e11` and
+/// more left of the rightmost roots, so `det M(s)` by LU, and the Newton polish of the roots
+/// there, lose most of their digits; a coupling of `8 / n` keeps the matrices dense and the
+/// spectrum planted with well-conditioned roots. The spectrum does not depend on `coupling`.
+///
+/// # Panics
+/// As [`planted_dense_system`], and for a `coupling` that is not finite.
+pub fn planted_dense_system_coupled(
+    n: usize,
+    delays: &[f64],
+    seed: u64,
+    coupling: f64,
+) -> PlantedDense {
+    assert!(coupling.is_finite(), "the coupling must be finite");
     assert!(n >= 2, "a planted dense system needs at least two states");
     assert!(!delays.is_empty(), "at least one delay");
     assert!(
@@ -214,9 +233,9 @@ pub fn planted_dense_system(n: usize, delays: &[f64], seed: u64) -> PlantedDense
         let row_end = starts[bi] + b.dim();
         for i in starts[bi]..row_end {
             for j in row_end..n {
-                a0[(i, j)] = rng.range(-0.3, 0.3);
+                a0[(i, j)] = coupling * rng.range(-0.3, 0.3);
                 for m in ak.iter_mut() {
-                    m[(i, j)] = rng.range(-0.2, 0.2);
+                    m[(i, j)] = coupling * rng.range(-0.2, 0.2);
                 }
             }
         }
