@@ -133,6 +133,10 @@ fn shards_merge_bit_for_bit(args: &[&str], name: &str) {
         &full[..],
         "{name}: merged output differs from the unsharded run"
     );
+    // `--json` is accepted, as by every subcommand, and changes nothing.
+    let mut with_json = merge.clone();
+    with_json.push("--json");
+    assert_eq!(ok(&dde(&with_json)), &full[..], "{name}: merge --json");
     // A missing part is bad input.
     let out = dde(&merge[..4]);
     assert_eq!(out.status.code(), Some(2));

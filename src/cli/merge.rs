@@ -21,6 +21,10 @@ pub struct MergeArgs {
     /// The parts (the outputs of `--shard K/N` for K = 1..N), in any order.
     #[arg(required = true)]
     parts: Vec<PathBuf>,
+    /// Accepted like every subcommand's `--json`: `merge` prints JSON either way (the bytes of
+    /// the unsharded run with `--json`).
+    #[arg(long)]
+    json: bool,
 }
 
 fn not_a_part(file: &std::path::Path, message: &str) -> CliError {
