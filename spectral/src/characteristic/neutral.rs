@@ -295,10 +295,17 @@ impl CommensurateDifference {
 
     /// Asymptotic positions of the roots of `h` on the chains whose real part is at least
     /// `re_min`: `s = (-ln z_k + 2 pi i m) / r`, `0 <= Im s <= im_max`, at most `limit` of them
-    /// (starting points for Newton's method; Hale & Verduyn Lunel 1993, ch. 9).
-    pub fn chain_starts(&self, re_min: f64, im_max: f64, limit: usize) -> Vec<Complex64> {
+    /// (starting points for Newton's method; Hale & Verduyn Lunel 1993, ch. 9). `roots` are
+    /// [`Self::roots`], computed once by the caller (an eigenproblem of the degree's size).
+    pub fn chain_starts(
+        &self,
+        roots: &[(Complex64, f64)],
+        re_min: f64,
+        im_max: f64,
+        limit: usize,
+    ) -> Vec<Complex64> {
         let mut out = Vec::new();
-        for (z, _) in self.roots() {
+        for &(z, _) in roots {
             let base = -z.ln() / self.base;
             if base.re < re_min {
                 continue;
@@ -457,7 +464,7 @@ mod tests {
     #[test]
     fn chain_starts_lie_on_the_chains() {
         let cd = commensurate_difference(&squared()).unwrap();
-        let starts = cd.chain_starts(-1.0, 100.0, 1000);
+        let starts = cd.chain_starts(&cd.roots(), -1.0, 100.0, 1000);
         // z = -2: s = (-ln 2 + i pi (2m + 1)), 0 <= Im s <= 100, twice (the double zero).
         assert_eq!(starts.len(), 2 * 16);
         for s in starts {

@@ -70,6 +70,7 @@ use std::time::Instant;
 
 use num_complex::Complex64;
 
+use crate::characteristic::{Characteristic, CommensurateDifference};
 use crate::collocation::generator_eigenvalues;
 use crate::error::SpectralError;
 use crate::quasi_polynomial::DelayType;
@@ -332,6 +333,8 @@ pub fn rightmost_with_guesses(
     // 1. No root right of the counted line: the abscissa is c_N with the line's distance as its
     //    error; count again nearer the chains, until a root turns up or the error is small.
     let tolerance = NEUTRAL_TOLERANCE * (1.0 + c_n.abs());
+    // Commensurate delays: the difference polynomial's roots, whose chains give Newton starts.
+    let mut chains: Option<(CommensurateDifference, Vec<(Complex64, f64)>)> = None;
     while best.certified
         && best.rightmost.is_none()
         && best.abscissa_error > tolerance
@@ -355,12 +358,18 @@ pub fn rightmost_with_guesses(
         }
         let mut starts: Vec<Complex64> = best.located.iter().map(|r| r.value).collect();
         // Commensurate delays: Newton from the chains' asymptotic roots in the new strip.
-        if let Some(cd) = problem
-            .characteristic()
-            .as_quasi_polynomial()
-            .and_then(crate::characteristic::commensurate_difference)
-        {
-            starts.extend(cd.chain_starts(c_n - margin, height, NEUTRAL_MAX_STARTS));
+        if chains.is_none() {
+            chains = problem
+                .characteristic()
+                .as_quasi_polynomial()
+                .and_then(crate::characteristic::commensurate_difference)
+                .map(|cd| {
+                    let roots = cd.roots();
+                    (cd, roots)
+                });
+        }
+        if let Some((cd, roots)) = &chains {
+            starts.extend(cd.chain_starts(roots, c_n - margin, height, NEUTRAL_MAX_STARTS));
         }
         let Ok(next) = rightmost_at(problem, &starts, options, Some(margin)) else {
             break;
@@ -928,15 +937,11 @@ impl MoreCandidates {
         }
         if !self.pending.is_empty() {
             let starts = std::mem::take(&mut self.pending);
-            let (p, s) = polish_all(q, &starts, &options.newton);
-            stats.absorb(&s);
+            let converged = polish_into(q, &starts, options, candidates, stats);
             notes.push(format!(
-                "collocation: the {} further starts polished, {} converged",
-                starts.len(),
-                p.len()
+                "collocation: the {} further starts polished, {converged} converged",
+                starts.len()
             ));
-            candidates.extend(p.into_iter().map(|(_, r)| fold(r)));
-            *candidates = dedup_roots(std::mem::take(candidates));
             return Ok(true);
         }
         if let Some(sys) = problem.system() {
@@ -956,29 +961,20 @@ impl MoreCandidates {
                     Err(e) => return Err(e),
                 };
                 stats.eigenproblem_size = stats.eigenproblem_size.max(sys.dim() * (nodes + 1));
-                let mut starts: Vec<Complex64> =
-                    eig.into_iter().filter(|e| e.im >= -1e-9).collect();
+                let upper: Vec<Complex64> = eig.into_iter().filter(|e| e.im >= -1e-9).collect();
                 // Only the roots near the right end of the spectrum decide the count: polish
                 // the eigenvalues within a window of the rightmost one now, the others only if
                 // the count asks for more (the next call, before a larger collocation).
-                let top = starts
-                    .iter()
-                    .map(|e| e.re)
-                    .fold(f64::NEG_INFINITY, f64::max);
+                let top = upper.iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max);
                 let window = top - (0.5f64).max(0.25 * (1.0 + top.abs()));
-                let later: Vec<Complex64> =
-                    starts.iter().copied().filter(|e| e.re < window).collect();
-                starts.retain(|e| e.re >= window);
+                let (starts, later): (Vec<Complex64>, Vec<Complex64>) =
+                    upper.into_iter().partition(|e| e.re >= window);
                 self.pending = later;
-                let (p, s) = polish_all(q, &starts, &options.newton);
-                stats.absorb(&s);
+                let converged = polish_into(q, &starts, options, candidates, stats);
                 notes.push(format!(
-                    "collocation N = {nodes}: {} starts, {} converged",
-                    starts.len(),
-                    p.len()
+                    "collocation N = {nodes}: {} starts, {converged} converged",
+                    starts.len()
                 ));
-                candidates.extend(p.into_iter().map(|(_, r)| fold(r)));
-                *candidates = dedup_roots(std::mem::take(candidates));
                 return Ok(true);
             }
         }
@@ -1028,6 +1024,23 @@ impl MoreCandidates {
         }
         Ok(false)
     }
+}
+
+/// Newton from `starts`; the verified roots join `candidates` (folded to `Im >= 0`, merged).
+/// Returns how many converged.
+fn polish_into(
+    q: &dyn Characteristic,
+    starts: &[Complex64],
+    options: &RightmostOptions,
+    candidates: &mut Vec<Root>,
+    stats: &mut Stats,
+) -> usize {
+    let (p, s) = polish_all(q, starts, &options.newton);
+    stats.absorb(&s);
+    let converged = p.len();
+    candidates.extend(p.into_iter().map(|(_, r)| fold(r)));
+    *candidates = dedup_roots(std::mem::take(candidates));
+    converged
 }
 
 fn fold(r: Root) -> Root {
