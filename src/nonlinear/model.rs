@@ -322,6 +322,19 @@ impl NonlinearSystem {
         (a0, terms)
     }
 
+    /// The Jacobians at a general argument, current state `x` and `lags[k] = x(t - tau_k)`
+    /// (one per [`NonlinearSystem::delay_values`]): `df/dx(t)` and `df/dx(t - tau_k)`, exact
+    /// (symbolic). For the variational equation about a periodic orbit.
+    pub fn jacobians_at(&self, x: &[f64], lags: &[&[f64]]) -> (DMatrix<f64>, Vec<DMatrix<f64>>) {
+        let n = self.dim();
+        let mut terms = vec![DMatrix::zeros(n, n); self.delays.len() + 1];
+        for e in &self.jacobian {
+            terms[e.term][(e.row, e.col)] += e.node.eval(x, lags);
+        }
+        let a0 = terms.remove(0);
+        (a0, terms)
+    }
+
     /// The Jacobian of `x -> f(x, x, ..., x)`: `A0 + sum_k A_k`.
     pub fn equilibrium_jacobian(&self, x: &[f64]) -> DMatrix<f64> {
         let (a0, ak) = self.jacobians(x);
