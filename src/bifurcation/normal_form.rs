@@ -148,8 +148,8 @@ impl Derivatives {
                         continue;
                     }
                     second.insert((a, b), value(&dab)?);
-                    for c in b..arguments.len() {
-                        let dabc = dab.derivative(&arguments[c].0).simplified();
+                    for (c, (wrt, _)) in arguments.iter().enumerate().skip(b) {
+                        let dabc = dab.derivative(wrt).simplified();
                         if dabc != Expr::Number(0.0) {
                             third.insert((a, b, c), value(&dabc)?);
                         }
@@ -254,7 +254,7 @@ pub fn hopf_normal_form(
     let dp = lin.delta_prime(iw);
     let dv = &dp * DVector::from_column_slice(&v);
     let norm: Complex64 = w.iter().zip(dv.iter()).map(|(a, b)| a.conj() * b).sum();
-    if !(norm.norm() > 1e-12) {
+    if norm.norm().is_nan() || norm.norm() <= 1e-12 {
         return Err(BifurcationError::Numerical(format!(
             "w^H Delta'(i omega) v = {norm:e} at omega = {omega}: the critical root is not simple"
         )));

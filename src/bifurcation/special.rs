@@ -54,11 +54,10 @@ fn max_abs(v: &[f64]) -> f64 {
 }
 
 /// Newton's method on `g(z) = 0` with a central-difference Jacobian and step halving.
-fn newton(
-    g: &dyn Fn(&[f64]) -> Result<Vec<f64>, BifurcationError>,
-    z0: Vec<f64>,
-    what: &str,
-) -> Result<(Vec<f64>, f64), BifurcationError> {
+/// A residual function of the unknowns.
+type Residual<'a> = dyn Fn(&[f64]) -> Result<Vec<f64>, BifurcationError> + 'a;
+
+fn newton(g: &Residual<'_>, z0: Vec<f64>, what: &str) -> Result<(Vec<f64>, f64), BifurcationError> {
     let m = z0.len();
     let mut z = z0;
     let mut r = g(&z)?;
@@ -164,7 +163,7 @@ pub fn locate_hopf(
         .collect();
     let (z, residual) = newton(&g, z0, "Hopf point")?;
     let omega = z[n + 1];
-    if !(omega.abs() > 1e-8) {
+    if omega.is_nan() || omega.abs() <= 1e-8 {
         return Err(BifurcationError::Numerical(
             "Hopf point: the frequency converged to 0 (a fold or a Bogdanov-Takens point, not a Hopf point)"
                 .into(),

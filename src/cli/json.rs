@@ -100,6 +100,24 @@ pub(crate) const EQUILIBRIUM_UNITS: &[(&str, &str)] = &[
     ),
 ];
 
+/// Units of `dde continue --json`.
+pub(crate) const CONTINUE_UNITS: &[(&str, &str)] = &[
+    ("parameter", "the parameter's unit"),
+    ("state", "the states' units"),
+    (
+        "residual",
+        "the equations' units (max norm of f at the state)",
+    ),
+    ("abscissa", "1/s"),
+    ("abscissa_error", "1/s"),
+    ("omega", "rad/s"),
+    (
+        "lyapunov",
+        "1 (Re c1 / omega with a unit critical eigenvector)",
+    ),
+    ("wall_time_s", "s"),
+];
+
 /// Adds `schema_version`, `command` and `units` to a subcommand's object.
 pub(crate) fn document(command: &str, units: &[(&str, &str)], mut body: Value) -> Value {
     let units: Map<String, Value> = units

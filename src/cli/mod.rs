@@ -12,7 +12,9 @@
 //! The subcommands, their arguments, the problem-file format and the JSON fields are described
 //! in `docs/cli.md` of the repository; the JSON Schemas of the outputs are in `docs/schemas/`.
 
+mod branch;
 mod chart;
+mod diagram;
 mod equilibrium;
 mod json;
 mod merge;
@@ -147,6 +149,12 @@ enum Command {
   dde equilibrium docs/examples/mackey_glass.toml --json
   dde equilibrium docs/examples/neuron.toml")]
     Equilibrium(equilibrium::EquilibriumArgs),
+    /// The branch of equilibria of a nonlinear system in one parameter: certified stability
+    /// of every point, Hopf points (omega, first Lyapunov coefficient) and folds.
+    #[command(after_help = "Examples:
+  dde continue docs/examples/neuron.toml --vary a21=0.5,1.2 --json
+  dde continue docs/examples/wright.toml --vary alpha=1,2.5 --plot wright.png")]
+    Continue(branch::ContinueArgs),
     /// Print a shell completion script on stdout.
     #[command(after_help = "Examples:
   dde completions bash > ~/.local/share/bash-completion/completions/dde
@@ -205,6 +213,7 @@ where
         Command::Chart(args) => chart::run(&args),
         Command::Merge(args) => merge::run(&args),
         Command::Equilibrium(args) => equilibrium::run(&args),
+        Command::Continue(args) => branch::run(&args),
         Command::Completions { shell } => completions(shell, out),
     };
     let written = result.and_then(|text| {
