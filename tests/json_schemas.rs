@@ -199,6 +199,16 @@ fn every_subcommand_output_matches_its_schema() {
             &["equilibrium", "docs/examples/mackey_glass.toml", "--json"],
         ),
         (
+            "continue",
+            &[
+                "continue",
+                "docs/examples/neuron.toml",
+                "--vary",
+                "a21=0.5,1.2",
+                "--json",
+            ],
+        ),
+        (
             "roots",
             &[
                 "roots",

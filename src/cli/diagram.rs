@@ -54,8 +54,11 @@ fn style(stable: Option<bool>) -> (RGBColor, &'static str) {
 
 /// Runs of equal verdicts, each extended to the first point of the next run so that the
 /// curve has no gaps.
-fn runs(curve: &Curve) -> Vec<(Option<bool>, Vec<(f64, f64)>)> {
-    let mut out: Vec<(Option<bool>, Vec<(f64, f64)>)> = Vec::new();
+/// A run of points with one verdict.
+type Run = (Option<bool>, Vec<(f64, f64)>);
+
+fn runs(curve: &Curve) -> Vec<Run> {
+    let mut out: Vec<Run> = Vec::new();
     for (&p, &s) in curve.points.iter().zip(&curve.stable) {
         match out.last_mut() {
             Some((v, pts)) if *v == s => pts.push(p),
