@@ -7,6 +7,7 @@
 //! - [`mod@characteristic`]: `Delta(lambda)` of the linearisation at a point and null vectors.
 //! - [`mod@special`]: the Hopf and fold defining systems.
 //! - [`mod@normal_form`]: the first Lyapunov coefficient of a Hopf point.
+//! - [`mod@curve`]: Hopf points and folds continued in two parameters.
 //! - [`continue_equilibria`] (here): the branch, the stability of each point, the special points
 //!   between points whose certified counts of unstable roots differ.
 //!
@@ -18,6 +19,7 @@
 
 pub mod branch;
 pub mod characteristic;
+pub mod curve;
 pub mod error;
 pub mod normal_form;
 pub mod special;
@@ -30,6 +32,7 @@ use spectral::roots::rightmost::root_modulus_bound;
 use spectral::roots::Problem as RootProblem;
 
 pub use branch::{BranchPoint, ContinuationOptions, Family};
+pub use curve::{follow_curve, CurvePoint, Plane, SpecialCurve};
 pub use error::BifurcationError;
 pub use normal_form::{hopf_normal_form, HopfNormalForm};
 pub use special::{locate_fold, locate_hopf, FoldPoint, HopfPoint};
@@ -91,7 +94,7 @@ pub struct SpecialPoint {
     pub omega: Option<f64>,
     /// For a Hopf point, the first Lyapunov coefficient (negative: supercritical).
     pub lyapunov: Option<f64>,
-    /// For a Hopf point, the critical eigenvector.
+    /// For a Hopf point, the critical eigenvector; for a fold, the null vector of `F_x`.
     pub eigenvector: Vec<Complex64>,
     /// The residual of the defining system.
     pub residual: f64,
@@ -268,7 +271,11 @@ fn special_points(
                     state: f.state,
                     omega: None,
                     lyapunov: None,
-                    eigenvector: Vec::new(),
+                    eigenvector: f
+                        .null_vector
+                        .iter()
+                        .map(|&v| Complex64::new(v, 0.0))
+                        .collect(),
                     residual: f.residual,
                     after: i - 1,
                     notes: Vec::new(),

@@ -45,6 +45,8 @@ pub struct FoldPoint {
     pub parameter: f64,
     /// The equilibrium.
     pub state: Vec<f64>,
+    /// The null vector of `F_x` (`c . v = 1` normalisation).
+    pub null_vector: Vec<f64>,
     /// The residual of the defining system.
     pub residual: f64,
 }
@@ -228,6 +230,7 @@ pub fn locate_fold(family: &Family<'_>, x: &[f64], p: f64) -> Result<FoldPoint, 
     Ok(FoldPoint {
         parameter: z[n],
         state: z[..n].to_vec(),
+        null_vector: z[n + 1..].to_vec(),
         residual,
     })
 }

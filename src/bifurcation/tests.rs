@@ -173,3 +173,72 @@ fn bad_input_is_an_input_error() {
     .unwrap_err();
     assert!(e.is_input_error(), "{e}");
 }
+
+/// Mackey-Glass's Hopf point continued in `(tau, p)`: at `x* = 1` the linearisation is
+/// `y' = -gamma y + b y(t - tau)` with `b = gamma (1 - p (1 - gamma / beta))`, so the curve is
+/// `tau = acos(gamma / b) / sqrt(b^2 - gamma^2)` with `omega = sqrt(b^2 - gamma^2)`.
+#[test]
+fn mackey_glass_hopf_curve_is_the_closed_form() {
+    let s = system(
+        &["x"],
+        &["beta * x(t - tau) / (1 + x(t - tau)^p) - gamma * x"],
+        "beta = 2.0\ngamma = 1.0\np = 9.65\ntau = 0.2",
+    );
+    let b =
+        continue_equilibria(&s, "tau", &[1.0], 0.2, 1.0, &ContinuationOptions::default()).unwrap();
+    let hopf = &b.special_points[0];
+    let plane = Plane {
+        system: &s,
+        x: ("tau", 0.05, 2.0),
+        y: ("p", 6.0, 14.0),
+    };
+    let curve = follow_curve(&plane, hopf, 0.05).unwrap();
+    assert!(curve.points.len() > 20, "{:?}", curve.notes);
+    let (lo, hi) = curve
+        .points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+            (a.min(q.y), b.max(q.y))
+        });
+    assert!(
+        lo < 6.5 && hi > 13.5,
+        "p from {lo} to {hi}: {:?}",
+        curve.notes
+    );
+    for q in &curve.points {
+        let bb = 1.0 - q.y * (1.0 - 0.5);
+        let omega = (bb * bb - 1.0).sqrt();
+        let tau = (1.0 / bb).acos() / omega;
+        assert!(
+            (q.x - tau).abs() < 1e-8,
+            "p = {}: tau {} vs {tau}",
+            q.y,
+            q.x
+        );
+        assert!((q.omega.unwrap() - omega).abs() < 1e-8);
+    }
+}
+
+/// The fold of `x' = p - q x(t - 1)^2` continued in `(p, q)`: `F = p - q x^2`, `F_x = -2 q x`,
+/// so the fold curve is `p = 0` (at `x = 0`) for every `q > 0`.
+#[test]
+fn fold_curve_of_the_quadratic_family_is_p_equal_zero() {
+    let s = system(&["x"], &["p - q * x(t - 1)^2"], "p = 1.0\nq = 1.0");
+    let b =
+        continue_equilibria(&s, "p", &[1.0], 1.0, -1.0, &ContinuationOptions::default()).unwrap();
+    let fold = b
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::Fold)
+        .unwrap();
+    let plane = Plane {
+        system: &s,
+        x: ("p", -1.0, 1.0),
+        y: ("q", 0.5, 2.0),
+    };
+    let curve = follow_curve(&plane, fold, 0.05).unwrap();
+    assert!(curve.points.len() > 10, "{:?}", curve.notes);
+    for q in &curve.points {
+        assert!(q.x.abs() < 1e-8 && q.state[0].abs() < 1e-4, "{q:?}");
+    }
+}
