@@ -107,6 +107,55 @@ fn wright_hopf_point_is_supercritical_at_pi_over_2() {
     assert!((h[0]["lyapunov"].as_f64().unwrap() - re_c1 / w).abs() < 1e-10);
 }
 
+/// The neuron's Hopf curve in `(a21, tau_s)`: at every point the certified abscissa of the
+/// linearisation (an independent computation: collocation, Newton and the argument principle)
+/// is zero to 1e-7, with the crossing pair at the curve's `omega`.
+#[test]
+fn neuron_hopf_curve_is_on_the_stability_boundary() {
+    let v = json(&[
+        "continue",
+        "docs/examples/neuron.toml",
+        "--vary",
+        "a21=0.5,1.2",
+        "--follow",
+        "tau_s=1,2",
+        "--json",
+    ]);
+    let curves = v["two_parameter"]["curves"].as_array().unwrap();
+    assert_eq!(curves.len(), 1, "{v}");
+    let points = curves[0]["points"].as_array().unwrap();
+    assert!(points.len() >= 5, "{v}");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/examples/neuron.toml"
+    ))
+    .unwrap();
+    let problem = torsional_dr::problem::Problem::from_toml(&text, "neuron.toml").unwrap();
+    for q in points {
+        let (a21, tau_s) = (q["x"].as_f64().unwrap(), q["y"].as_f64().unwrap());
+        let p = problem
+            .with_parameters(&[("a21", a21), ("tau_s", tau_s)])
+            .unwrap();
+        let rp = p.root_problem().unwrap();
+        let a = torsional_dr::stability::abscissa(
+            &rp,
+            torsional_dr::stability::AbscissaMethod::Spectral,
+        )
+        .unwrap();
+        assert!(a.certified);
+        assert!(
+            a.abscissa.abs() < 1e-7,
+            "({a21}, {tau_s}): abscissa {}",
+            a.abscissa
+        );
+        let root = a.rightmost.unwrap().value;
+        assert!(
+            (root.im - q["omega"].as_f64().unwrap()).abs() < 1e-6,
+            "{root} vs {q}"
+        );
+    }
+}
+
 #[test]
 fn csv_and_plot_are_written() {
     let dir = std::env::temp_dir().join(format!("dde-continue-{}", std::process::id()));

@@ -209,6 +209,18 @@ fn every_subcommand_output_matches_its_schema() {
             ],
         ),
         (
+            "continue",
+            &[
+                "continue",
+                "docs/examples/neuron.toml",
+                "--vary",
+                "a21=0.5,1.2",
+                "--follow",
+                "tau_s=1,2",
+                "--json",
+            ],
+        ),
+        (
             "roots",
             &[
                 "roots",

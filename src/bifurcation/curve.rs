@@ -329,11 +329,13 @@ pub fn follow_curve(
                         pts.push(sys.point(ze.as_slice()));
                         break format!("left the box at ({:.6}, {:.6})", ze[n], ze[n + 1]);
                     }
-                    Err(_) => break format!(
+                    Err(_) => {
+                        break format!(
                         "left the box after ({:.6}, {:.6}); the point on the edge did not converge",
                         z[n],
                         z[n + 1]
-                    ),
+                    )
+                    }
                 }
             }
             pts.push(sys.point(zn.as_slice()));

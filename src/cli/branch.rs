@@ -13,7 +13,8 @@ use serde_json::{json, Value};
 use super::diagram::{Curve, Diagram, Marker};
 use super::CliError;
 use crate::bifurcation::{
-    continue_equilibria, BifurcationError, ContinuationOptions, EquilibriumBranch, SpecialKind,
+    continue_equilibria, follow_curve, BifurcationError, ContinuationOptions, EquilibriumBranch,
+    Plane, SpecialCurve, SpecialKind,
 };
 use crate::problem::{Problem, ProblemKind};
 
@@ -34,6 +35,13 @@ pub struct ContinueArgs {
     /// The state drawn by --plot (default the first).
     #[arg(long)]
     state: Option<String>,
+    /// NAME2=MIN,MAX: continue each Hopf point and fold in the plane of the varied parameter
+    /// (within its range) and NAME2 (within MIN..MAX): the stability boundary in two parameters.
+    #[arg(long)]
+    follow: Option<String>,
+    /// Draw the two-parameter curves of --follow into this PNG or SVG file.
+    #[arg(long)]
+    plot_curves: Option<PathBuf>,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
@@ -103,12 +111,31 @@ fn criticality(lyapunov: Option<f64>) -> Value {
     }
 }
 
+fn curves_json(follow: &str, curves: &[SpecialCurve], branch: &EquilibriumBranch) -> Value {
+    let list: Vec<Value> = curves
+        .iter()
+        .map(|c| {
+            json!({
+                "kind": c.kind.name(),
+                "points": c.points.iter().map(|q| json!({
+                    "x": q.x,
+                    "y": q.y,
+                    "omega": opt(q.omega),
+                    "state": q.state,
+                })).collect::<Vec<_>>(),
+                "notes": c.notes,
+            })
+        })
+        .collect();
+    json!({"x": branch.parameter, "y": follow, "curves": list})
+}
+
 fn to_json(
     file: &Path,
     states: &[String],
     b: &EquilibriumBranch,
-    from: f64,
-    to: f64,
+    (from, to): (f64, f64),
+    curves: Option<Value>,
     wall: f64,
 ) -> Value {
     let branch: Vec<Value> = b
@@ -143,7 +170,7 @@ fn to_json(
             })
         })
         .collect();
-    let body = json!({
+    let mut body = json!({
         "file": file.display().to_string(),
         "parameter": b.parameter,
         "range": {"from": from, "to": to},
@@ -153,6 +180,9 @@ fn to_json(
         "notes": super::json::notes(&b.notes),
         "stats": super::json::stats(wall, json!({"points": b.points.len()})),
     });
+    if let (Some(c), Value::Object(map)) = (curves, &mut body) {
+        map.insert("two_parameter".into(), c);
+    }
     super::json::document("continue", super::json::CONTINUE_UNITS, body)
 }
 
@@ -258,6 +288,7 @@ fn diagram(states: &[String], state: usize, b: &EquilibriumBranch) -> Diagram {
             .map(|p| (p.point.parameter, p.point.state[state]))
             .collect(),
         stable: b.points.iter().map(|p| p.stable).collect(),
+        solid: None,
     };
     let markers = b
         .special_points
@@ -279,6 +310,28 @@ fn diagram(states: &[String], state: usize, b: &EquilibriumBranch) -> Diagram {
     }
 }
 
+fn curve_diagram(x: &str, y: &str, curves: &[SpecialCurve]) -> Diagram {
+    let colour = |k: SpecialKind| match k {
+        SpecialKind::Hopf => plotters::style::RGBColor(178, 24, 43),
+        SpecialKind::Fold => plotters::style::RGBColor(33, 102, 172),
+    };
+    Diagram {
+        title: format!("Hopf and fold curves in ({x}, {y})"),
+        x_label: x.into(),
+        y_label: y.into(),
+        curves: curves
+            .iter()
+            .map(|c| Curve {
+                label: format!("{} curve", c.kind.name()),
+                points: c.points.iter().map(|q| (q.x, q.y)).collect(),
+                stable: vec![None; c.points.len()],
+                solid: Some(colour(c.kind)),
+            })
+            .collect(),
+        markers: Vec::new(),
+    }
+}
+
 /// The index of `--state` (default the first), exit 2 for an unknown name.
 pub(crate) fn state_index(states: &[String], state: Option<&str>) -> Result<usize, CliError> {
     match state {
@@ -295,8 +348,18 @@ pub(crate) fn state_index(states: &[String], state: Option<&str>) -> Result<usiz
 pub(crate) fn run(args: &ContinueArgs) -> Result<String, CliError> {
     let start = Instant::now();
     let (name, from, to) = parse_range("--vary", &args.vary)?;
-    if let Some(out) = &args.plot {
+    for out in [&args.plot, &args.plot_curves].into_iter().flatten() {
         super::plot::check_extension(out)?;
+    }
+    let follow = args
+        .follow
+        .as_deref()
+        .map(|f| parse_range("--follow", f))
+        .transpose()?;
+    if args.plot_curves.is_some() && follow.is_none() {
+        return Err(CliError::input(
+            "--plot-curves needs --follow NAME2=MIN,MAX",
+        ));
     }
     if let Some(h) = args.step {
         if !(h.is_finite() && h > 0.0) {
@@ -316,15 +379,57 @@ pub(crate) fn run(args: &ContinueArgs) -> Result<String, CliError> {
     };
     let branch = continue_equilibria(&nl.system, &name, &nl.guess, from, to, &options)
         .map_err(|e| bifurcation_error(&problem.path, &e))?;
+    let mut curves = Vec::new();
+    let mut notes = Vec::new();
+    if let Some((name2, lo, hi)) = &follow {
+        if !nl.system.parameters().contains(name2) {
+            let known: Vec<&str> = nl.system.parameters().names().collect();
+            return Err(CliError::input(format!(
+                "--follow: \"{name2}\" is not in [parameters] (known: {})",
+                known.join(", ")
+            )));
+        }
+        if name2 == &name {
+            return Err(CliError::input(
+                "--follow names the parameter of --vary: give another",
+            ));
+        }
+        let plane = Plane {
+            system: &nl.system,
+            x: (&name, from.min(to), from.max(to)),
+            y: (name2, lo.min(*hi), lo.max(*hi)),
+        };
+        let step = args
+            .step
+            .unwrap_or(((to - from).abs() + (hi - lo).abs()) / 100.0);
+        for s in &branch.special_points {
+            match follow_curve(&plane, s, step) {
+                Ok(c) => curves.push(c),
+                Err(e) => notes.push(format!(
+                    "the {} point at {name} = {} was not continued: {e}",
+                    s.kind.name(),
+                    s.parameter
+                )),
+            }
+        }
+    }
+    let mut branch = branch;
+    branch.notes.extend(notes);
     if let Some(out) = &args.csv {
         write_csv(&states, &branch, out)?;
+    }
+    if let (Some(out), Some((name2, _, _))) = (&args.plot_curves, &follow) {
+        super::diagram::draw(&curve_diagram(&name, name2, &curves), out)?;
     }
     if let Some(out) = &args.plot {
         super::diagram::draw(&diagram(&states, state, &branch), out)?;
     }
     let wall = start.elapsed().as_secs_f64();
     if args.json {
-        return Ok(to_json(&problem.path, &states, &branch, from, to, wall).to_string());
+        let two = follow
+            .as_ref()
+            .map(|(name2, _, _)| curves_json(name2, &curves, &branch));
+        return Ok(to_json(&problem.path, &states, &branch, (from, to), two, wall).to_string());
     }
     Ok(table(&states, &branch))
 }

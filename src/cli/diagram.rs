@@ -20,6 +20,9 @@ pub(crate) struct Curve {
     pub points: Vec<(f64, f64)>,
     /// The verdict at each point.
     pub stable: Vec<Option<bool>>,
+    /// Drawn as one solid line of this colour labelled `label` (a curve of special points),
+    /// instead of by verdict.
+    pub solid: Option<RGBColor>,
 }
 
 /// A labelled marker.
@@ -143,6 +146,19 @@ where
         .map_err(e)?;
     let mut legend_done = [false; 3];
     for curve in &d.curves {
+        if let Some(colour) = curve.solid {
+            chart
+                .draw_series(LineSeries::new(
+                    curve.points.clone(),
+                    colour.stroke_width(3),
+                ))
+                .map_err(e)?
+                .label(curve.label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
+                });
+            continue;
+        }
         for (s, pts) in runs(curve) {
             let (colour, name) = style(s);
             let slot = match s {
