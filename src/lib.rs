@@ -23,6 +23,7 @@
 #![warn(missing_docs)]
 
 pub mod alpha_opt;
+pub mod bifurcation;
 pub mod cli;
 pub mod coupled;
 pub mod driveline;
