@@ -8,7 +8,7 @@ use integrators::{History, MethodOfStepsDop853, MethodOfStepsOptions, Output};
 use num_complex::Complex64;
 use torsional_dr::bifurcation::orbit::{
     continue_orbits, correct, floquet, ContinuationOptions, OrbitBranch, OrbitError, OrbitOptions,
-    OrbitPoint, PeriodicOrbit,
+    OrbitPoint, OrbitSpecialKind, PeriodicOrbit,
 };
 use torsional_dr::expr::Parameters;
 use torsional_dr::nonlinear::NonlinearSystem;
@@ -240,4 +240,182 @@ fn multipliers_agree_between_discretisations() {
     let f = floquet(&wright(2.0), &landed(&fine, 2.0).orbit).unwrap();
     assert_eq!(f.stable(), Some(true));
     assert!(f.trivial_error < 1e-6);
+}
+
+#[test]
+fn wright_branch_from_hopf_is_smooth_and_stable() {
+    let branch = wright_branch(2.5, &[2.0, 2.25], 40, 4);
+    assert!(branch.notes.is_empty(), "{:?}", branch.notes);
+    assert!(
+        branch.special_points.is_empty(),
+        "{:?}",
+        branch.special_points
+    );
+    let first = &branch.points[0].orbit;
+    assert!((first.period - 4.0).abs() < 1e-3 && first.parameter - PI / 2.0 < 1e-3);
+    assert_eq!(branch.points.last().unwrap().orbit.parameter, 2.5);
+    landed(&branch, 2.0);
+    landed(&branch, 2.25);
+    for w in branch.points.windows(2) {
+        let (a, b) = (&w[0].orbit, &w[1].orbit);
+        assert!(b.parameter > a.parameter && b.period > a.period);
+        assert!(b.amplitude()[0] > a.amplitude()[0]);
+    }
+    for p in &branch.points {
+        assert_eq!(p.stable, Some(true), "alpha {}", p.orbit.parameter);
+        assert!(p.floquet.as_ref().unwrap().trivial_error < 1e-6);
+    }
+    // Smooth: the period as a function of alpha has bounded second differences.
+    let pts: Vec<(f64, f64)> = branch
+        .points
+        .iter()
+        .map(|p| (p.orbit.parameter, p.orbit.period))
+        .collect();
+    for w in pts.windows(3) {
+        let s0 = (w[1].1 - w[0].1) / (w[1].0 - w[0].0);
+        let s1 = (w[2].1 - w[1].1) / (w[2].0 - w[1].0);
+        assert!(s0 > 0.0 && s1 > 0.0 && (s1 - s0).abs() < 0.5 * s0.max(s1) + 0.2);
+    }
+}
+
+/// Mackey-Glass loses stability of its orbit in a period doubling (a real multiplier through
+/// -1) as `tau` grows. Located on two discretisations, the parameters agree to 1e-6, and an
+/// orbit computed at the located parameter by a third discretisation has a multiplier within
+/// 1e-5 of -1.
+#[test]
+fn mackey_glass_period_doubling_is_located() {
+    let pd = |branch: &OrbitBranch| {
+        let pds: Vec<_> = branch
+            .special_points
+            .iter()
+            .filter(|s| s.kind == OrbitSpecialKind::PeriodDoubling)
+            .collect();
+        assert_eq!(
+            pds.len(),
+            1,
+            "{:?} {:?}",
+            branch.special_points,
+            branch.notes
+        );
+        assert!(pds[0].located);
+        pds[0].parameter
+    };
+    let a = pd(&mackey_glass_branch(1.6, &[], 40, 4));
+    let b = pd(&mackey_glass_branch(1.6, &[], 60, 5));
+    println!("period doubling at tau = {a} / {b}");
+    assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+    let check = mackey_glass_branch(1.6, &[b], 50, 4);
+    let f = landed(&check, b).floquet.clone().unwrap();
+    let nearest = f
+        .nontrivial()
+        .into_iter()
+        .map(|z| (z + 1.0).norm())
+        .fold(f64::INFINITY, f64::min);
+    println!("multipliers at the located point {:?}", &f.multipliers[..3]);
+    assert!(nearest < 1e-5, "{:?}", f.multipliers);
+    // Stable before, unstable after.
+    let stability: Vec<_> = check
+        .points
+        .iter()
+        .map(|p| (p.orbit.parameter, p.stable))
+        .collect();
+    for (tau, s) in stability {
+        if tau < b - 0.01 {
+            assert_eq!(s, Some(true), "tau {tau}");
+        } else if tau > b + 0.01 {
+            assert_eq!(s, Some(false), "tau {tau}");
+        }
+    }
+}
+
+/// A delay longer than the period: the orbit of Wright's equation at `alpha = 2` also solves
+/// `y' = -alpha y(t - (1 + 2 T)) (1 + y)`, the delayed argument wrapping twice. Corrected for
+/// that equation it stays put, and its trivial multiplier is 1.
+#[test]
+fn delays_longer_than_the_period_wrap_around() {
+    let branch = wright_branch(2.0, &[], 40, 4);
+    let orbit = &landed(&branch, 2.0).orbit;
+    let long = system(
+        &["y"],
+        &["-alpha * y(t - d) * (1 + y)"],
+        &format!("alpha = 2\nd = {:e}\n", 1.0 + 2.0 * orbit.period),
+    );
+    let again = correct(&long, orbit, &OrbitOptions::default()).unwrap();
+    assert!((again.period - orbit.period).abs() < 1e-9);
+    assert!((again.max()[0] - orbit.max()[0]).abs() < 1e-9);
+    let f = floquet(&long, &again).unwrap();
+    assert!(f.trivial_error < 1e-6, "{:?}", f.multipliers);
+}
+
+#[test]
+fn bad_input_gives_typed_errors() {
+    let one = [Complex64::new(1.0, 0.0)];
+    let hopf = |intervals, degree| {
+        PeriodicOrbit::from_hopf(2.0, &[0.0], PI / 2.0, &one, 1.0, intervals, degree)
+    };
+    for degree in [0, 2, 6] {
+        let e = hopf(10, degree).unwrap_err();
+        assert!(
+            matches!(&e, OrbitError::Invalid { field, .. } if field == "degree"),
+            "{e}"
+        );
+        assert!(e.is_input_error());
+    }
+    let e = hopf(0, 4).unwrap_err();
+    assert!(matches!(&e, OrbitError::Invalid { field, .. } if field == "intervals"));
+    let e = PeriodicOrbit::from_hopf(2.0, &[f64::NAN], PI / 2.0, &one, 1.0, 10, 4).unwrap_err();
+    assert!(matches!(e, OrbitError::Invalid { .. }));
+    let sys = wright(2.0);
+    let opts = OrbitOptions::default();
+    let mut o = hopf(10, 4).unwrap();
+    o.values[7][0] = f64::NAN;
+    assert!(matches!(
+        correct(&sys, &o, &opts),
+        Err(OrbitError::Invalid { .. })
+    ));
+    assert!(matches!(floquet(&sys, &o), Err(OrbitError::Invalid { .. })));
+    let mut o = hopf(10, 4).unwrap();
+    o.degree = 7;
+    assert!(matches!(
+        correct(&sys, &o, &opts),
+        Err(OrbitError::Invalid { .. })
+    ));
+    let mut o = hopf(10, 4).unwrap();
+    o.period = f64::INFINITY;
+    assert!(matches!(
+        correct(&sys, &o, &opts),
+        Err(OrbitError::Invalid { .. })
+    ));
+    // Too large for the dense solver.
+    let o = hopf(1500, 5).unwrap();
+    assert!(matches!(
+        correct(&sys, &o, &opts),
+        Err(OrbitError::TooLarge { .. })
+    ));
+    // Collapse onto the equilibrium below the Hopf point.
+    let small = PeriodicOrbit::from_hopf(1.4, &[0.0], PI / 2.0, &one, 0.1, 10, 4).unwrap();
+    let e = correct(&wright(1.4), &small, &opts).unwrap_err();
+    assert!(
+        matches!(e, OrbitError::Collapsed { .. } | OrbitError::Newton { .. }),
+        "{e}"
+    );
+    // Continuation: an unknown parameter and a non-finite target end the branch with a note.
+    let b = continue_orbits(
+        &sys,
+        "beta",
+        hopf(10, 4).unwrap(),
+        3.0,
+        &[],
+        &ContinuationOptions::default(),
+    );
+    assert!(b.points.is_empty() && !b.notes.is_empty());
+    let b = continue_orbits(
+        &sys,
+        "alpha",
+        hopf(10, 4).unwrap(),
+        f64::NAN,
+        &[],
+        &ContinuationOptions::default(),
+    );
+    assert!(b.points.is_empty() && !b.notes.is_empty());
 }
