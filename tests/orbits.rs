@@ -419,3 +419,87 @@ fn bad_input_gives_typed_errors() {
     );
     assert!(b.points.is_empty() && !b.notes.is_empty());
 }
+
+/// Timings (not asserted): `cargo test --release --test orbits timings -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore]
+fn timings() {
+    use std::time::Instant;
+    let one = [Complex64::new(1.0, 0.0)];
+    let start = PeriodicOrbit::from_hopf(PI / 2.0, &[0.0], PI / 2.0, &one, 0.05, 40, 4).unwrap();
+    let opts = ContinuationOptions {
+        initial_step: 0.04,
+        max_step: 0.04,
+        max_points: 100,
+        ..options(5)
+    };
+    let t0 = Instant::now();
+    let branch = continue_orbits(&wright(PI / 2.0), "alpha", start, 10.0, &[], &opts);
+    let elapsed = t0.elapsed();
+    assert_eq!(branch.points.len(), 100, "{:?}", branch.notes);
+    assert!(branch.points.iter().all(|p| p.floquet.is_some()));
+    println!(
+        "branch of {} Wright orbits (40 intervals, degree 4) with multipliers, alpha up to {:.3}: {elapsed:?}",
+        branch.points.len(),
+        branch.points.last().unwrap().orbit.parameter
+    );
+
+    // One orbit at alpha = 2: collocation from a neighbouring orbit (alpha = 1.95) vs the
+    // simulation through the transient to the same accuracy (1e-7 in period and extrema,
+    // `orbits_agree_with_long_simulations`).
+    let near = wright_branch(1.95, &[], 40, 4);
+    let guess = {
+        let mut o = landed(&near, 1.95).orbit.clone();
+        o.parameter = 2.0;
+        o
+    };
+    let reps = 20;
+    let t0 = Instant::now();
+    for _ in 0..reps {
+        correct(&wright(2.0), &guess, &OrbitOptions::default()).unwrap();
+    }
+    let collocation = t0.elapsed() / reps;
+    let t0 = Instant::now();
+    for _ in 0..reps {
+        floquet(&wright(2.0), &guess).unwrap();
+    }
+    let multipliers = t0.elapsed() / reps;
+    let t0 = Instant::now();
+    let exact = correct(&wright(2.0), &guess, &OrbitOptions::default()).unwrap();
+    let sim = simulated(&wright(2.0), 0.5, 120.0, 12.0, 0.0);
+    let simulation = t0.elapsed();
+    println!(
+        "alpha = 2: correct {collocation:?}, floquet {multipliers:?}, simulation through the transient (DOP853 rtol 1e-12 to t = 120, period to {:.1e}) {simulation:?}: ratio {:.0}x",
+        (exact.period - sim.0).abs(),
+        simulation.as_secs_f64() / collocation.as_secs_f64()
+    );
+    // Mackey-Glass near its Hopf point (tau = 0.52, dominant multiplier about 0.82): the
+    // transient decays slowly, the simulation must run for many periods.
+    let mg = mackey_glass_branch(0.52, &[0.51], 40, 4);
+    let o = landed(&mg, 0.52).orbit.clone();
+    let mut neighbour = landed(&mg, 0.51).orbit.clone();
+    neighbour.parameter = 0.52;
+    let t0 = Instant::now();
+    for _ in 0..reps {
+        correct(&mackey_glass(0.52), &neighbour, &OrbitOptions::default()).unwrap();
+    }
+    let collocation = t0.elapsed() / reps;
+    let t0 = Instant::now();
+    let sim = simulated(&mackey_glass(0.52), 0.5, 400.0, 3.0 * o.period, 1.0);
+    let simulation = t0.elapsed();
+    println!(
+        "Mackey-Glass tau = 0.52: correct {collocation:?}, simulation to t = 400 {simulation:?} (period to {:.1e}, max to {:.1e}): ratio {:.0}x",
+        (o.period - sim.0).abs(),
+        (o.max()[0] - sim.1).abs(),
+        simulation.as_secs_f64() / collocation.as_secs_f64()
+    );
+    // From the Hopf point: the whole branch up to alpha = 2.
+    let t0 = Instant::now();
+    let b = wright_branch(2.0, &[], 40, 4);
+    println!(
+        "branch from the Hopf point to alpha = 2 ({} points): {:?}",
+        b.points.len(),
+        t0.elapsed()
+    );
+}

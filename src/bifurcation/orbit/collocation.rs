@@ -326,3 +326,83 @@ where
         "no convergence within the iteration limit",
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use num_complex::Complex64;
+
+    use super::*;
+    use crate::expr::Parameters;
+
+    fn system() -> NonlinearSystem {
+        let table: toml::Table = toml::from_str("a = 1.3\ntau = 0.7\nsigma = 5.1\n").unwrap();
+        NonlinearSystem::new(
+            vec!["x".into(), "y".into()],
+            vec![
+                "-a * y(t - tau) * (1 + x) + sin(x(t - sigma))".into(),
+                "x - 0.5 * y^3 + x(t - tau) * y".into(),
+            ],
+            Parameters::from_toml(&table).unwrap(),
+        )
+        .unwrap()
+    }
+
+    /// The exact Jacobian, the `T` column with the moving delayed arguments included, against
+    /// central differences (a delay longer than the period among them).
+    #[test]
+    fn jacobian_matches_central_differences() {
+        let sys = system();
+        let v = [Complex64::new(1.0, 0.3), Complex64::new(-0.2, 0.8)];
+        let orbit = PeriodicOrbit::from_hopf(0.0, &[0.1, -0.2], 2.5, &v, 0.4, 7, 4).unwrap();
+        let mut reference = orbit.clone();
+        reference.values.iter_mut().for_each(|u| u[0] += 0.1 * u[1]);
+        let (_, j) = assemble(&sys, &orbit, &reference, true, 0);
+        let j = j.unwrap();
+        let z = unknowns(&orbit);
+        let h = 1e-6;
+        let mut worst: f64 = 0.0;
+        for col in 0..z.len() {
+            let mut dz = vec![0.0; z.len()];
+            dz[col] = h;
+            let mut plus = orbit.clone();
+            apply_step(&mut plus, &dz);
+            dz[col] = -h;
+            let mut minus = orbit.clone();
+            apply_step(&mut minus, &dz);
+            let rp = assemble(&sys, &plus, &reference, false, 0).0;
+            let rm = assemble(&sys, &minus, &reference, false, 0).0;
+            for row in 0..z.len() {
+                let fd = (rp[row] - rm[row]) / (2.0 * h);
+                worst = worst.max((fd - j[(row, col)]).abs() / (1.0 + j[(row, col)].abs()));
+            }
+        }
+        assert!(worst < 1e-6, "worst relative difference {worst:e}");
+    }
+
+    #[test]
+    fn a_solution_is_a_fixed_point_and_the_phase_condition_holds() {
+        let table: toml::Table = toml::from_str("alpha = 2\n").unwrap();
+        let sys = NonlinearSystem::new(
+            vec!["y".into()],
+            vec!["-alpha * y(t - 1) * (1 + y)".into()],
+            Parameters::from_toml(&table).unwrap(),
+        )
+        .unwrap();
+        let guess = PeriodicOrbit::from_hopf(
+            2.0,
+            &[0.0],
+            std::f64::consts::FRAC_PI_2,
+            &[Complex64::new(1.0, 0.0)],
+            1.5,
+            30,
+            5,
+        )
+        .unwrap();
+        let o = correct(&sys, &guess, &OrbitOptions::default()).unwrap();
+        let (r, _) = assemble(&sys, &o, &o, false, 0);
+        assert!(r.amax() < 1e-9);
+        let again = correct(&sys, &o, &OrbitOptions::default()).unwrap();
+        assert!((again.period - o.period).abs() < 1e-12);
+        assert!(o.period > 4.0 && o.values.first() == o.values.last());
+    }
+}
