@@ -305,7 +305,7 @@ where
         if free_parameter {
             orbit.parameter += dz[base];
         }
-        if !(orbit.period > 0.0) {
+        if orbit.period.is_nan() || orbit.period <= 0.0 {
             return Err(fail(it, residual, "the period became non-positive"));
         }
         let scale = 1.0

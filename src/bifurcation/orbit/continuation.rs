@@ -36,6 +36,14 @@ use super::mesh::adapt_mesh;
 use super::profile::PeriodicOrbit;
 use crate::nonlinear::NonlinearSystem;
 
+/// A kind of multiplier crossing: its count of multipliers beyond the crossing, and the
+/// indicator whose zero is the crossing.
+type Detector = (
+    OrbitSpecialKind,
+    fn(&Floquet) -> usize,
+    fn(&Floquet) -> Option<f64>,
+);
+
 /// The largest number of points of a branch.
 pub const MAX_POINTS: usize = 100_000;
 
@@ -494,7 +502,7 @@ impl Continuer<'_> {
 
             let mut ynew = ynew;
             let mut t_new = t_new;
-            if !reached_to && o.adapt_every > 0 && steps % o.adapt_every == 0 {
+            if !reached_to && o.adapt_every > 0 && steps.is_multiple_of(o.adapt_every) {
                 match self
                     .system(ynew.parameter)
                     .and_then(|s| adapt_mesh(&s, &ynew, &o.orbit))
@@ -542,11 +550,7 @@ impl Continuer<'_> {
                         })
                     }
                 };
-                let kinds: [(
-                    OrbitSpecialKind,
-                    fn(&Floquet) -> usize,
-                    fn(&Floquet) -> Option<f64>,
-                ); 2] = [
+                let kinds: [Detector; 2] = [
                     (OrbitSpecialKind::PeriodDoubling, flip_count, flip_indicator),
                     (OrbitSpecialKind::Torus, torus_count, torus_indicator),
                 ];

@@ -18,7 +18,7 @@
 //! - [`mod@continuation`]: [`continue_orbits`], pseudo-arclength continuation in one parameter
 //!   (AUTO's predictor-corrector, Doedel), with folds, period doublings and tori located on the
 //!   branch.
-//! - [`mod@error`]: [`OrbitError`].
+//! - [`mod@error`]: the errors, [`OrbitError`].
 
 pub mod collocation;
 pub mod continuation;
