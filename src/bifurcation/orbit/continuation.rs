@@ -60,7 +60,7 @@ pub struct ContinuationOptions {
     pub max_step: f64,
     /// The most points on the branch (landed points included).
     pub max_points: usize,
-    /// Adapt the mesh ([`adapt_mesh`]) every this many steps; 0 never.
+    /// Adapt the mesh ([`adapt_mesh()`]) every this many steps; 0 never.
     pub adapt_every: usize,
     /// Compute the Floquet multipliers of every point (needed for the stability and the period
     /// doubling and torus points).

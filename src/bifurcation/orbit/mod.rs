@@ -11,8 +11,8 @@
 //! - [`mod@collocation`]: [`correct`], Newton's method on the collocation equations `u'(c) = T
 //!   f(u(c), u(c - tau_k / T))` at the Gauss points plus the integral phase condition, with
 //!   the exact Jacobian.
-//! - [`mod@mesh`]: [`adapt_mesh`], equidistribution of the estimated `(m + 1)`-th derivative.
-//! - [`mod@floquet`]: [`floquet`], the multipliers as eigenvalues of the collocated monodromy
+//! - [`mod@mesh`]: [`adapt_mesh()`], equidistribution of the estimated `(m + 1)`-th derivative.
+//! - [`mod@floquet`]: [`floquet()`], the multipliers as eigenvalues of the collocated monodromy
 //!   operator, with the trivial multiplier's error as the accuracy check and a stability
 //!   verdict with a margin.
 //! - [`mod@continuation`]: [`continue_orbits`], pseudo-arclength continuation in one parameter
