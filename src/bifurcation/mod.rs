@@ -8,6 +8,8 @@
 //! - [`mod@special`]: the Hopf and fold defining systems.
 //! - [`mod@normal_form`]: the first Lyapunov coefficient of a Hopf point.
 //! - [`mod@curve`]: Hopf points and folds continued in two parameters.
+//! - [`orbit`]: periodic orbits by orthogonal collocation, their Floquet multipliers, and their
+//!   continuation in a parameter, started from a Hopf point.
 //! - [`continue_equilibria`] (here): the branch, the stability of each point, the special points
 //!   between points whose certified counts of unstable roots differ.
 //!
@@ -22,6 +24,7 @@ pub mod characteristic;
 pub mod curve;
 pub mod error;
 pub mod normal_form;
+pub mod orbit;
 pub mod special;
 #[cfg(test)]
 mod tests;
