@@ -221,6 +221,18 @@ fn every_subcommand_output_matches_its_schema() {
             ],
         ),
         (
+            "orbits",
+            &[
+                "orbits",
+                "docs/examples/wright.toml",
+                "--vary",
+                "alpha=1,2",
+                "--at",
+                "1.8",
+                "--json",
+            ],
+        ),
+        (
             "roots",
             &[
                 "roots",

@@ -503,3 +503,153 @@ fn timings() {
         t0.elapsed()
     );
 }
+
+fn dde(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_dde"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("dde runs")
+}
+
+/// `dde orbits` on the example files: Wright's orbit at `alpha = 2` (`--at`) and Mackey-Glass's
+/// at `tau = 0.8` against long simulations; the first orbit's period near the Hopf period
+/// `2 pi / omega`; Mackey-Glass's period doubling on the way to `tau = 1.6`.
+#[test]
+fn dde_orbits_on_the_examples_matches_simulation() {
+    let out = dde(&[
+        "orbits",
+        "docs/examples/wright.toml",
+        "--vary",
+        "alpha=1,2.5",
+        "--at",
+        "2",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["hopf"]["parameter"].as_f64().unwrap() - PI / 2.0).abs() < 1e-10);
+    let orbits = v["orbits"].as_array().unwrap();
+    assert!(
+        (orbits[0]["period"].as_f64().unwrap() - 4.0).abs() < 1e-2,
+        "{}",
+        orbits[0]
+    );
+    let at2 = orbits
+        .iter()
+        .find(|o| o["requested"] == true)
+        .expect("the orbit at alpha = 2");
+    assert_eq!(at2["parameter"].as_f64().unwrap(), 2.0);
+    let (period, max, min) = simulated(&wright(2.0), 0.5, 120.0, 12.0, 0.0);
+    assert!(
+        (at2["period"].as_f64().unwrap() - period).abs() < 1e-6,
+        "{at2} vs {period}"
+    );
+    assert!(
+        (at2["max"][0].as_f64().unwrap() - max).abs() < 1e-6,
+        "{at2} vs {max}"
+    );
+    assert!(
+        (at2["min"][0].as_f64().unwrap() - min).abs() < 1e-6,
+        "{at2} vs {min}"
+    );
+    assert_eq!(at2["stable"], true);
+
+    let out = dde(&[
+        "orbits",
+        "docs/examples/mackey_glass.toml",
+        "--vary",
+        "tau=0.3,1.6",
+        "--at",
+        "0.8",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let o = v["orbits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["requested"] == true)
+        .unwrap();
+    let period = o["period"].as_f64().unwrap();
+    let (p, max, min) = simulated(&mackey_glass(0.8), 0.5, 100.0, 3.0 * period, 1.0);
+    assert!(
+        (period - p).abs() < 1e-6
+            && (o["max"][0].as_f64().unwrap() - max).abs() < 1e-6
+            && (o["min"][0].as_f64().unwrap() - min).abs() < 1e-6,
+        "{o} vs {p} {max} {min}"
+    );
+    let pd: Vec<_> = v["special_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["kind"] == "period_doubling")
+        .collect();
+    assert_eq!(pd.len(), 1, "{v}");
+    // The two discretisations of tests::mackey_glass_period_doubling_is_located agree on 1.35965.
+    assert!(
+        (pd[0]["parameter"].as_f64().unwrap() - 1.35965).abs() < 1e-4,
+        "{}",
+        pd[0]
+    );
+}
+
+#[test]
+fn dde_orbits_bad_input_exits_2() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &[
+                "orbits",
+                "docs/examples/wright.toml",
+                "--vary",
+                "alpha=0.5,1.2",
+            ],
+            "no Hopf point",
+        ),
+        (
+            &["orbits", "docs/examples/resonator.toml", "--vary", "a=0,1"],
+            "nonlinear_system",
+        ),
+        (
+            &["orbits", "docs/examples/wright.toml", "--vary", "beta=1,2"],
+            "alpha",
+        ),
+        (
+            &[
+                "orbits",
+                "docs/examples/wright.toml",
+                "--vary",
+                "alpha=1,2",
+                "--degree",
+                "7",
+            ],
+            "degree",
+        ),
+        (
+            &[
+                "orbits",
+                "docs/examples/wright.toml",
+                "--vary",
+                "alpha=1,2",
+                "--plot",
+                "x.gif",
+            ],
+            ".png",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = dde(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

@@ -144,7 +144,7 @@ where
         .axis_desc_style(("sans-serif", 19))
         .draw()
         .map_err(e)?;
-    let mut legend_done = [false; 3];
+    let mut legend_done: Vec<(String, usize)> = Vec::new();
     for curve in &d.curves {
         if let Some(colour) = curve.solid {
             chart
@@ -176,8 +176,8 @@ where
                     .draw_series(DashedLineSeries::new(pts, 2, 5, line))
                     .map_err(e)?,
             };
-            if !legend_done[slot] {
-                legend_done[slot] = true;
+            if !legend_done.contains(&(curve.label.clone(), slot)) {
+                legend_done.push((curve.label.clone(), slot));
                 let label = if curve.label.is_empty() {
                     name.to_string()
                 } else {

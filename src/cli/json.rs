@@ -118,6 +118,17 @@ pub(crate) const CONTINUE_UNITS: &[(&str, &str)] = &[
     ("wall_time_s", "s"),
 ];
 
+/// Units of `dde orbits --json`.
+pub(crate) const ORBITS_UNITS: &[(&str, &str)] = &[
+    ("parameter", "the parameter's unit"),
+    ("period", "s"),
+    ("max", "the states' units"),
+    ("min", "the states' units"),
+    ("multipliers", "1"),
+    ("omega", "rad/s"),
+    ("wall_time_s", "s"),
+];
+
 /// Adds `schema_version`, `command` and `units` to a subcommand's object.
 pub(crate) fn document(command: &str, units: &[(&str, &str)], mut body: Value) -> Value {
     let units: Map<String, Value> = units

@@ -18,6 +18,7 @@ mod diagram;
 mod equilibrium;
 mod json;
 mod merge;
+mod orbits;
 mod plot;
 mod roots;
 mod show;
@@ -155,6 +156,12 @@ enum Command {
   dde continue docs/examples/neuron.toml --vary a21=0.5,1.2 --json
   dde continue docs/examples/wright.toml --vary alpha=1,2.5 --plot wright.png")]
     Continue(branch::ContinueArgs),
+    /// Periodic orbits born at the first Hopf point of a nonlinear system: collocation,
+    /// Floquet multipliers, stability, folds of cycles and period doublings.
+    #[command(after_help = "Examples:
+  dde orbits docs/examples/wright.toml --vary alpha=1,2.5 --at 2 --json
+  dde orbits docs/examples/mackey_glass.toml --vary tau=0.3,1.6 --plot mg.png")]
+    Orbits(orbits::OrbitsArgs),
     /// Print a shell completion script on stdout.
     #[command(after_help = "Examples:
   dde completions bash > ~/.local/share/bash-completion/completions/dde
@@ -214,6 +221,7 @@ where
         Command::Merge(args) => merge::run(&args),
         Command::Equilibrium(args) => equilibrium::run(&args),
         Command::Continue(args) => branch::run(&args),
+        Command::Orbits(args) => orbits::run(&args),
         Command::Completions { shell } => completions(shell, out),
     };
     let written = result.and_then(|text| {
