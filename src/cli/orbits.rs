@@ -78,7 +78,7 @@ fn start_amplitude(equilibrium: &[f64]) -> f64 {
 }
 
 fn requested(at: &[f64], p: f64) -> bool {
-    at.iter().any(|&a| a == p)
+    at.contains(&p)
 }
 
 pub(crate) fn run(args: &OrbitsArgs) -> Result<String, CliError> {
