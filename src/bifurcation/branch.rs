@@ -63,7 +63,7 @@ impl Default for ContinuationOptions {
 pub const MAX_BRANCH_POINTS: usize = 100_000;
 
 /// A point of a branch of equilibria (the stability fields are filled by
-/// [`super::analyse_branch`]).
+/// [`super::analyse_point`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BranchPoint {
     /// The parameter value.
