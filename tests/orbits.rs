@@ -653,3 +653,47 @@ fn dde_orbits_bad_input_exits_2() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// DDE-BIFTOOL's neuron demo (`demo1_psol`): the orbits born at the Hopf point `a21 = 0.80712`
+/// are stable (the Hopf point is supercritical), and the branch turns at a fold of periodic
+/// orbits at the right end of its figure's window `a21 in [2.2, 2.36]`, then approaches a
+/// homoclinic orbit (the period grows). The fold, on two discretisations (40 x 4 and 30 x 5),
+/// agrees to 1e-7; it is the only special point reported (no spurious period doublings from
+/// inaccurate multipliers after the turn).
+#[test]
+fn neuron_orbits_turn_at_a_fold_of_cycles() {
+    let fold = |intervals: &str, degree: &str| -> (f64, serde_json::Value) {
+        let out = dde(&[
+            "orbits",
+            "docs/examples/neuron.toml",
+            "--vary",
+            "a21=0.5,3",
+            "--max-points",
+            "130",
+            "--intervals",
+            intervals,
+            "--degree",
+            degree,
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let special = v["special_points"].as_array().unwrap();
+        assert_eq!(special.len(), 1, "{}", v["special_points"]);
+        assert_eq!(special[0]["kind"], "fold");
+        assert_eq!(special[0]["located"], true);
+        (special[0]["parameter"].as_f64().unwrap(), v)
+    };
+    let (a, v) = fold("40", "4");
+    let (b, _) = fold("30", "5");
+    assert!((a - b).abs() < 1e-7, "{a} vs {b}");
+    assert!(a > 2.2 && a < 2.36, "{a}");
+    let orbits = v["orbits"].as_array().unwrap();
+    // Stable orbits from the supercritical Hopf point, the period growing towards the turn.
+    assert_eq!(orbits[0]["stable"], true);
+    assert!(orbits.last().unwrap()["period"].as_f64().unwrap() > 50.0);
+}

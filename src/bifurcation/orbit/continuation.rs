@@ -38,11 +38,11 @@ use crate::nonlinear::NonlinearSystem;
 
 /// A kind of multiplier crossing: its count of multipliers beyond the crossing, and the
 /// indicator whose zero is the crossing.
-type Detector = (
-    OrbitSpecialKind,
-    fn(&Floquet) -> usize,
-    fn(&Floquet) -> Option<f64>,
-);
+type Detector = (OrbitSpecialKind, fn(&Floquet) -> Option<f64>);
+
+/// A distance of the trivial multiplier from 1 above which the multipliers are too inaccurate
+/// to detect crossings of the unit circle (near a homoclinic orbit on too coarse a mesh, say).
+pub const UNRELIABLE_TRIVIAL_ERROR: f64 = 1e-3;
 
 /// The largest number of points of a branch.
 pub const MAX_POINTS: usize = 100_000;
@@ -246,20 +246,6 @@ fn real(z: &Complex64) -> bool {
     z.im.abs() <= 1e-10 * z.norm().max(1.0)
 }
 
-fn flip_count(f: &Floquet) -> usize {
-    f.nontrivial()
-        .iter()
-        .filter(|z| real(z) && z.re < -1.0)
-        .count()
-}
-
-fn torus_count(f: &Floquet) -> usize {
-    f.nontrivial()
-        .iter()
-        .filter(|z| !real(z) && z.norm() > 1.0)
-        .count()
-}
-
 fn flip_indicator(f: &Floquet) -> Option<f64> {
     f.nontrivial()
         .iter()
@@ -426,6 +412,7 @@ impl Continuer<'_> {
         let mut t = self.tangent(&y, &y, &along_p)?;
         let first = self.point(y.clone(), &mut branch.notes);
         let mut floquet_prev = first.floquet.clone();
+        let mut unreliable_crossings = 0usize;
         branch.points.push(first);
         if y.parameter == to {
             return Ok(());
@@ -550,21 +537,55 @@ impl Continuer<'_> {
                         })
                     }
                 };
-                let kinds: [Detector; 2] = [
-                    (OrbitSpecialKind::PeriodDoubling, flip_count, flip_indicator),
-                    (OrbitSpecialKind::Torus, torus_count, torus_indicator),
-                ];
-                for (kind, count, ind) in kinds {
-                    if count(f0) != count(f1) {
-                        let values = (ind(f0).unwrap_or(f64::NAN), ind(f1).unwrap_or(f64::NAN));
-                        found.push(self.special(
-                            kind,
-                            (&y, &t, h),
-                            values,
-                            &new_point.orbit,
-                            &with_multipliers(ind),
-                            &mut branch.notes,
+                // A crossing changes the number of nontrivial multipliers outside the unit
+                // circle; the multiplier nearest the circle says which kind. (Counting real
+                // multipliers below -1 alone would also change when two of them collide and
+                // leave the real axis outside the circle, which is no bifurcation.)
+                let outside =
+                    |f: &Floquet| f.nontrivial().iter().filter(|z| z.norm() > 1.0).count();
+                let reliable = f0.trivial_error.max(f1.trivial_error) <= UNRELIABLE_TRIVIAL_ERROR;
+                if outside(f0) != outside(f1) && !reliable {
+                    if unreliable_crossings == 0 {
+                        branch.notes.push(format!(
+                            "from {} = {} the trivial multiplier is {:.1e} from 1: the multipliers are too inaccurate to report crossings of the unit circle (refine the mesh with --intervals)",
+                            self.name,
+                            new_point.orbit.parameter,
+                            f0.trivial_error.max(f1.trivial_error)
                         ));
+                    }
+                    unreliable_crossings += 1;
+                } else if outside(f0) != outside(f1) {
+                    let nearest = f1
+                        .nontrivial()
+                        .into_iter()
+                        .min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()));
+                    let kind: Option<Detector> = match nearest {
+                        Some(z) if real(&z) && z.re < 0.0 => {
+                            Some((OrbitSpecialKind::PeriodDoubling, flip_indicator))
+                        }
+                        Some(z) if !real(&z) => Some((OrbitSpecialKind::Torus, torus_indicator)),
+                        _ => None,
+                    };
+                    match kind {
+                        Some((kind, ind)) => {
+                            let values = (ind(f0).unwrap_or(f64::NAN), ind(f1).unwrap_or(f64::NAN));
+                            found.push(self.special(
+                                kind,
+                                (&y, &t, h),
+                                values,
+                                &new_point.orbit,
+                                &with_multipliers(ind),
+                                &mut branch.notes,
+                            ));
+                        }
+                        None => {
+                            if !found.iter().any(|s| s.kind == OrbitSpecialKind::Fold) {
+                                branch.notes.push(format!(
+                                    "a real multiplier crosses +1 near {} = {} without a fold of cycles (a branch point of cycles): not located",
+                                    self.name, new_point.orbit.parameter
+                                ));
+                            }
+                        }
                     }
                 }
             }
