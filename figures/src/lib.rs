@@ -114,6 +114,11 @@ pub fn registry() -> Vec<Entry> {
             build: figs::convergence::build,
         },
         Entry {
+            name: "bifurcation",
+            about: "bifurcation diagrams: equilibria with certified stability, periodic orbits (max/min) with Floquet stability; Wright, Mackey-Glass, the neuron demo",
+            build: figs::bifurcation::build,
+        },
+        Entry {
             name: "work_precision",
             about: "error at t = 2 against wall time (log-log) on the JiTCDDE problem: every integrator, timed live, beside JiTCDDE's measured curve",
             build: figs::work_precision::build,

@@ -1,5 +1,6 @@
 //! One module per figure; each `build()` computes its data through the root library.
 
+pub mod bifurcation;
 pub mod convergence;
 pub mod driveline;
 pub mod primary_response;

@@ -271,10 +271,12 @@ fn draw_panel<DB: DrawingBackend>(
         .map_err(render_error)?;
     let y_decades = panel.y_log && y1 - y0 >= 2.0;
     let y_log = panel.y_log;
-    let y_formatter = move |v: &f64| log_or_linear_tick(*v, y_log, y_decades);
+    // A tick at zero computed as -1e-16 is labelled 0.
+    let snap = |v: f64, span: f64| if v.abs() <= 1e-9 * span.abs() { 0.0 } else { v };
+    let y_formatter = move |v: &f64| log_or_linear_tick(snap(*v, y1 - y0), y_log, y_decades);
     let x_decades = panel.x_log && x1 - x0 >= 2.0;
     let x_log = panel.x_log;
-    let x_formatter = move |v: &f64| log_or_linear_tick(*v, x_log, x_decades);
+    let x_formatter = move |v: &f64| log_or_linear_tick(snap(*v, x1 - x0), x_log, x_decades);
     let decade_labels = |lo: f64, hi: f64, linear: usize| {
         // One label per decade (at most 12), else plotters' default count.
         let n = (hi.floor() - lo.ceil()) as usize + 1;
@@ -399,7 +401,8 @@ fn draw_panel<DB: DrawingBackend>(
                     .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
             }
             Style::Line | Style::Dashed => {
-                let mut first = true;
+                // A series without a label (the second half of a pair) has no legend entry.
+                let mut first = !s.label.is_empty();
                 let runs: Vec<Vec<(f64, f64)>> = pts
                     .split(|p| !p.1.is_finite() || !p.0.is_finite())
                     .filter(|r| !r.is_empty())
