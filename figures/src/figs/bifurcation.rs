@@ -86,12 +86,12 @@ const CASES: [Case; 3] = [
     },
 ];
 
+/// A polyline.
+type Polyline = Vec<(f64, f64)>;
+
 /// `points` split by verdict into a stable and an unstable polyline (NaN gaps), each run
 /// extended to the first point of the next so the curve has no holes.
-fn by_verdict(
-    points: &[(f64, f64)],
-    stable: &[Option<bool>],
-) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+fn by_verdict(points: &[(f64, f64)], stable: &[Option<bool>]) -> (Polyline, Polyline) {
     let mut s = Vec::new();
     let mut u = Vec::new();
     for i in 0..points.len() {
