@@ -604,6 +604,44 @@ fn dde_orbits_on_the_examples_matches_simulation() {
 }
 
 #[test]
+fn dde_orbits_writes_csv_and_plot() {
+    let dir = std::env::temp_dir().join(format!("dde-orbits-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (csv, png) = (dir.join("o.csv"), dir.join("o.png"));
+    let out = dde(&[
+        "orbits",
+        "docs/examples/neuron.toml",
+        "--vary",
+        "a21=0.5,1.2",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "a21,period,max_x1,min_x1,max_x2,min_x2,dominant_multiplier_modulus,stable"
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert!(rows.len() >= 5);
+    // The neuron's orbits are symmetric: max x1 = -min x1 (x -> -x maps the equations to
+    // themselves), a check on the extrema from outside the collocation.
+    for r in &rows {
+        let f: Vec<f64> = r.split(',').take(4).map(|v| v.parse().unwrap()).collect();
+        assert!((f[2] + f[3]).abs() < 1e-8, "{r}");
+    }
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn dde_orbits_bad_input_exits_2() {
     let cases: &[(&[&str], &str)] = &[
         (

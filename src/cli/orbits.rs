@@ -45,6 +45,10 @@ pub struct OrbitsArgs {
     /// The state drawn by --plot (default the first).
     #[arg(long)]
     state: Option<String>,
+    /// Write the branch as CSV (one row per orbit: parameter, period, max and min of each
+    /// state, the dominant nontrivial multiplier's modulus, stable) to this file.
+    #[arg(long)]
+    csv: Option<PathBuf>,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
@@ -151,6 +155,9 @@ pub(crate) fn run(args: &OrbitsArgs) -> Result<String, CliError> {
     if let Some(out) = &args.plot {
         super::diagram::draw(&diagram(&states, state, &name, &equilibria, &branch), out)?;
     }
+    if let Some(out) = &args.csv {
+        write_csv(&states, &name, &branch, out)?;
+    }
     let wall = start.elapsed().as_secs_f64();
     if args.json {
         return Ok(to_json(&problem, &states, &name, hopf, &branch, &args.at, wall).to_string());
@@ -163,6 +170,41 @@ pub(crate) fn run(args: &OrbitsArgs) -> Result<String, CliError> {
         &branch,
         &args.at,
     ))
+}
+
+fn write_csv(
+    states: &[String],
+    name: &str,
+    b: &OrbitBranch,
+    out: &std::path::Path,
+) -> Result<(), CliError> {
+    // Names are identifiers and values numbers or booleans: no field needs quoting.
+    let mut text = String::new();
+    let mut header = vec![name.to_string(), "period".into()];
+    for s in states {
+        header.push(format!("max_{s}"));
+        header.push(format!("min_{s}"));
+    }
+    header.extend(["dominant_multiplier_modulus".into(), "stable".to_string()]);
+    let _ = writeln!(text, "{}", header.join(","));
+    for p in &b.points {
+        let o = &p.orbit;
+        let mut row = vec![o.parameter.to_string(), o.period.to_string()];
+        for (hi, lo) in o.max().iter().zip(o.min()) {
+            row.push(hi.to_string());
+            row.push(lo.to_string());
+        }
+        row.push(
+            p.floquet
+                .as_ref()
+                .and_then(|f| f.dominant())
+                .map_or(String::new(), |m| m.norm().to_string()),
+        );
+        row.push(p.stable.map_or(String::new(), |s| s.to_string()));
+        let _ = writeln!(text, "{}", row.join(","));
+    }
+    std::fs::write(out, text)
+        .map_err(|e| CliError::failure(format!("--csv {}: {e}", out.display())))
 }
 
 fn to_json(
