@@ -221,6 +221,16 @@ fn every_subcommand_output_matches_its_schema() {
             ],
         ),
         (
+            "margin",
+            &[
+                "margin",
+                "docs/examples/hayes.toml",
+                "--vary",
+                "b=-3,3",
+                "--json",
+            ],
+        ),
+        (
             "orbits",
             &[
                 "orbits",

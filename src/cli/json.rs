@@ -129,6 +129,17 @@ pub(crate) const ORBITS_UNITS: &[(&str, &str)] = &[
     ("wall_time_s", "s"),
 ];
 
+/// Units of `dde margin --json`.
+pub(crate) const MARGIN_UNITS: &[(&str, &str)] = &[
+    ("value", "the parameter's unit"),
+    ("interval", "the parameter's unit"),
+    ("abscissa", "1/s"),
+    ("omega", "rad/s"),
+    ("speed", "1/s per unit of the parameter"),
+    ("grid_spacing", "the parameter's unit"),
+    ("wall_time_s", "s"),
+];
+
 /// Adds `schema_version`, `command` and `units` to a subcommand's object.
 pub(crate) fn document(command: &str, units: &[(&str, &str)], mut body: Value) -> Value {
     let units: Map<String, Value> = units

@@ -17,6 +17,7 @@ mod chart;
 mod diagram;
 mod equilibrium;
 mod json;
+mod margin;
 mod merge;
 mod orbits;
 mod plot;
@@ -138,6 +139,12 @@ enum Command {
   dde chart docs/examples/hayes.toml --x a=-2,0.9,12 --y b=-3,1.5,12 --json
   dde chart docs/examples/delayed_feedback.toml --x tau=0.1,20,16 --y k=0.01,1,16")]
     Chart(chart::ChartArgs),
+    /// The stability margin of a parameter: the largest interval around its value in the file
+    /// on which the problem stays stable, ends refined and confirmed, with their crossings.
+    #[command(after_help = "Examples:
+  dde margin docs/examples/hayes.toml --vary b=-3,3 --json
+  dde margin docs/examples/delayed_feedback.toml --vary tau=0,20")]
+    Margin(margin::MarginArgs),
     /// Join the parts of a sharded sweep or chart into the unsharded run's JSON.
     #[command(
         after_help = "Example (a study in 4 parts, e.g. the tasks of a SLURM job array):
@@ -219,6 +226,7 @@ where
         Command::Sweep(args) => sweep::run(&args),
         Command::Chart(args) => chart::run(&args),
         Command::Merge(args) => merge::run(&args),
+        Command::Margin(args) => margin::run(&args),
         Command::Equilibrium(args) => equilibrium::run(&args),
         Command::Continue(args) => branch::run(&args),
         Command::Orbits(args) => orbits::run(&args),

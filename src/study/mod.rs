@@ -5,6 +5,7 @@
 pub mod boundary;
 pub mod chart;
 pub mod file;
+pub mod margin;
 pub mod plane;
 pub mod shard;
 pub mod sweep;
