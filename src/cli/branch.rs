@@ -13,8 +13,8 @@ use serde_json::{json, Value};
 use super::diagram::{Curve, Diagram, Marker};
 use super::CliError;
 use crate::bifurcation::{
-    continue_equilibria, follow_curve, BifurcationError, ContinuationOptions, EquilibriumBranch,
-    Plane, SpecialCurve, SpecialKind,
+    continue_equilibria, follow_curve, ContinuationOptions, EquilibriumBranch, Plane, SpecialCurve,
+    SpecialKind,
 };
 use crate::problem::{Problem, ProblemKind};
 
@@ -86,16 +86,6 @@ pub(crate) fn nonlinear(
             problem.path.display(),
             problem.kind_name()
         ))),
-    }
-}
-
-/// A bifurcation error: bad input exits 2, a numerical failure 1.
-pub(crate) fn bifurcation_error(file: &Path, e: &BifurcationError) -> CliError {
-    let message = format!("{}: {e}", file.display());
-    if e.is_input_error() {
-        CliError::input(message)
-    } else {
-        CliError::failure(message)
     }
 }
 
@@ -378,7 +368,7 @@ pub(crate) fn run(args: &ContinueArgs) -> Result<String, CliError> {
         ..ContinuationOptions::default()
     };
     let branch = continue_equilibria(&nl.system, &name, &nl.guess, from, to, &options)
-        .map_err(|e| bifurcation_error(&problem.path, &e))?;
+        .map_err(|e| CliError::in_context(problem.path.display(), &e))?;
     let mut curves = Vec::new();
     let mut notes = Vec::new();
     if let Some((name2, lo, hi)) = &follow {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use serde_json::{json, Value};
 
-use super::study::{chart_json, check_names, parse_axis, read_problem, study_error, Progress};
+use super::study::{chart_json, check_names, parse_axis, read_problem, Progress};
 use super::CliError;
 use crate::study::boundary::TraceOptions;
 use crate::study::chart::{self, Axis, Chart};
@@ -52,7 +52,13 @@ pub(crate) fn chart_of(
 ) -> Result<Chart, CliError> {
     let (xn, yn) = (x.name.clone(), y.name.clone());
     let family = FileFamily::new(problem, &xn, &yn);
-    chart::finish(&family, x, y, rows, &TraceOptions::default()).map_err(study_error)
+    Ok(chart::finish(
+        &family,
+        x,
+        y,
+        rows,
+        &TraceOptions::default(),
+    )?)
 }
 
 pub(crate) fn options(chunk: usize) -> SweepOptions {
@@ -98,12 +104,7 @@ pub(crate) fn run(args: &ChartArgs) -> Result<String, CliError> {
     if let Some(out) = &args.plot {
         super::plot::check_extension(out)?;
     }
-    let shard = args
-        .shard
-        .as_deref()
-        .map(Shard::parse)
-        .transpose()
-        .map_err(CliError::input)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     if shard.is_some() && args.plot.is_some() {
         return Err(CliError::input(
             "--plot draws a whole chart: plot the output of `dde merge`",
@@ -121,8 +122,7 @@ pub(crate) fn run(args: &ChartArgs) -> Result<String, CliError> {
         &rows,
         &options(args.chunk.unwrap_or(x.points)),
         &|n| progress.inc(n),
-    )
-    .map_err(study_error)?;
+    )?;
     drop(progress);
     if let Some(shard) = shard {
         return Ok(chart_part(shard, &args.file, &text, args, &grid).to_string());

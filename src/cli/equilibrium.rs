@@ -19,16 +19,6 @@ pub struct EquilibriumArgs {
     json: bool,
 }
 
-/// A nonlinear-system error: bad input exits 2, a numerical failure (Newton) 1.
-pub(crate) fn nonlinear_error(problem: &Problem, e: &crate::nonlinear::NonlinearError) -> CliError {
-    let message = format!("{}: {e}", problem.path.display());
-    if e.is_input_error() {
-        CliError::input(message)
-    } else {
-        CliError::failure(message)
-    }
-}
-
 pub(crate) fn run(args: &EquilibriumArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
     let ProblemKind::Nonlinear(nl) = &problem.kind else {
@@ -40,7 +30,7 @@ pub(crate) fn run(args: &EquilibriumArgs) -> Result<String, CliError> {
     };
     let eq = nl
         .equilibrium()
-        .map_err(|e| nonlinear_error(&problem, &e))?;
+        .map_err(|e| CliError::in_context(problem.path.display(), &e))?;
     if args.json {
         let v = json!({
             "file": problem.path.display().to_string(),

@@ -8,7 +8,7 @@ use clap::Args;
 use serde_json::Value;
 
 use super::chart::chart_of;
-use super::study::{chart_json, member, parse_axis, study_error, sweep_json};
+use super::study::{chart_json, member, parse_axis, sweep_json};
 use super::CliError;
 use crate::problem::Problem;
 use crate::study::chart::Row;
@@ -28,14 +28,14 @@ pub struct MergeArgs {
 }
 
 fn not_a_part(file: &std::path::Path, message: &str) -> CliError {
-    CliError::input(ShardError::NotAPart {
+    CliError::from(ShardError::NotAPart {
         file: file.display().to_string(),
         message: message.into(),
     })
 }
 
 fn mismatch(message: String) -> CliError {
-    CliError::input(ShardError::Mismatch(message))
+    CliError::from(ShardError::Mismatch(message))
 }
 
 pub(crate) fn run(args: &MergeArgs) -> Result<String, CliError> {
@@ -115,8 +115,7 @@ pub(crate) fn run(args: &MergeArgs) -> Result<String, CliError> {
                 ..SweepOptions::default()
             };
             let family = |v: f64| member(&problem, &[(axis.name.as_str(), v)]);
-            let s = engine::finish(&family, points.into_values().collect(), &options)
-                .map_err(study_error)?;
+            let s = engine::finish(&family, points.into_values().collect(), &options)?;
             Ok(sweep_json(&file, &axis, &s).to_string())
         }
         Some("chart") => {

@@ -23,6 +23,7 @@ mod plot;
 mod roots;
 mod show;
 mod simulate;
+pub mod status;
 mod study;
 mod sweep;
 mod tune;
@@ -34,29 +35,34 @@ use std::process::ExitCode;
 
 use clap::{CommandFactory, Parser, Subcommand};
 
+pub use status::ExitStatus;
+
 /// An error ending a command, with its exit status.
 #[derive(Debug)]
 pub struct CliError {
     /// What to print on stderr.
     pub message: String,
-    /// The exit status (2 for bad input).
+    /// The exit status: [`status::INPUT`] (2) for bad input, [`status::FAILURE`] (1) for a
+    /// failed computation or output, 0 for a closed pipe.
     pub status: u8,
 }
 
 impl CliError {
-    /// Bad input: exit status 2.
+    /// Bad input found by the command line itself (an argument, a combination of arguments):
+    /// exit status 2. A library error goes through [`CliError::from_error`] instead.
     pub fn input(e: impl std::fmt::Display) -> Self {
         Self {
             message: e.to_string(),
-            status: 2,
+            status: status::INPUT,
         }
     }
 
-    /// A computation that failed: exit status 1.
+    /// A failure of the command line itself (a plot that cannot be drawn, a CSV that cannot
+    /// be written): exit status 1. A library error goes through [`CliError::from_error`].
     pub fn failure(e: impl std::fmt::Display) -> Self {
         Self {
             message: e.to_string(),
-            status: 1,
+            status: status::FAILURE,
         }
     }
 
@@ -71,21 +77,36 @@ impl CliError {
         } else {
             Self {
                 message: format!("writing output: {e}"),
-                status: 1,
+                status: status::FAILURE,
             }
         }
     }
 }
 
-impl From<crate::ProblemError> for CliError {
-    fn from(e: crate::ProblemError) -> Self {
-        CliError::input(e)
+impl CliError {
+    /// A library error, its message as it prints and its status from the one map
+    /// ([`status::ExitStatus`]).
+    pub fn from_error(e: &impl ExitStatus) -> Self {
+        Self {
+            message: e.to_string(),
+            status: e.exit_status(),
+        }
+    }
+
+    /// A library error about `context` (a file, an argument): `CONTEXT: MESSAGE`, its status
+    /// from the one map ([`status::ExitStatus`]).
+    pub fn in_context(context: impl std::fmt::Display, e: &impl ExitStatus) -> Self {
+        Self {
+            message: format!("{context}: {e}"),
+            status: e.exit_status(),
+        }
     }
 }
 
-impl From<crate::ModelError> for CliError {
-    fn from(e: crate::ModelError) -> Self {
-        CliError::input(e)
+/// `?` on any library error: its status from the one map ([`status::ExitStatus`]).
+impl<E: ExitStatus> From<E> for CliError {
+    fn from(e: E) -> Self {
+        CliError::from_error(&e)
     }
 }
 
@@ -197,7 +218,7 @@ where
             let text = e.render().to_string();
             return if e.use_stderr() {
                 let _ = write!(err, "{text}");
-                2
+                status::INPUT
             } else {
                 match write!(out, "{text}").and_then(|()| out.flush()) {
                     Ok(()) => 0,
@@ -249,7 +270,7 @@ fn completions(shell: clap_complete::Shell, out: &mut dyn Write) -> Result<Strin
 /// (with the problem file) for a method that does not apply or is unknown, else the file.
 fn name_culprit(mut e: CliError, file: &std::path::Path, method: &str) -> CliError {
     let file = file.display().to_string();
-    if e.status != 2 || e.message.starts_with(&file) || e.message.starts_with("--") {
+    if e.status != status::INPUT || e.message.starts_with(&file) || e.message.starts_with("--") {
         return e;
     }
     let m = &e.message;

@@ -11,7 +11,7 @@ use std::time::Instant;
 use clap::Args;
 use serde_json::{json, Value};
 
-use super::branch::{bifurcation_error, nonlinear, parse_range, state_index};
+use super::branch::{nonlinear, parse_range, state_index};
 use super::diagram::{Curve, Diagram, Marker};
 use super::CliError;
 use crate::bifurcation::orbit::{
@@ -102,7 +102,7 @@ pub(crate) fn run(args: &OrbitsArgs) -> Result<String, CliError> {
         to,
         &ContinuationOptions::default(),
     )
-    .map_err(|e| bifurcation_error(&problem.path, &e))?;
+    .map_err(|e| CliError::in_context(problem.path.display(), &e))?;
     let Some(hopf) = equilibria
         .special_points
         .iter()
@@ -128,13 +128,7 @@ pub(crate) fn run(args: &OrbitsArgs) -> Result<String, CliError> {
         args.intervals,
         args.degree,
     )
-    .map_err(|e| {
-        if e.is_input_error() {
-            CliError::input(format!("{}: {e}", problem.path.display()))
-        } else {
-            CliError::failure(format!("{}: {e}", problem.path.display()))
-        }
-    })?;
+    .map_err(|e| CliError::in_context(problem.path.display(), &e))?;
     let options = OrbitContinuation {
         max_points: args.max_points,
         ..OrbitContinuation::default()

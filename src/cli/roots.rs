@@ -6,7 +6,6 @@ use clap::Args;
 use num_complex::Complex64;
 use serde_json::{json, Value};
 use spectral::roots::{finder_by_name, NewtonFinder, Problem as RootProblem, Region, RootFinder};
-use spectral::SpectralError;
 
 use super::{fmt_num, json, values, CliError};
 use crate::problem::{spectral_problem_of, Problem, ProblemKind};
@@ -62,24 +61,14 @@ pub struct AbscissaArgs {
 pub(crate) fn root_problem(problem: &Problem) -> Result<RootProblem, CliError> {
     if let ProblemKind::Nonlinear(nl) = &problem.kind {
         nl.linearise()
-            .map_err(|e| super::equilibrium::nonlinear_error(problem, &e))?;
+            .map_err(|e| CliError::in_context(problem.path.display(), &e))?;
     }
     Ok(problem.root_problem()?)
 }
 
-/// Bad input (exit status 2) or a numerical failure (exit 1), as
-/// [`SpectralError::is_bad_input`] decides.
-pub(crate) fn spectral_error(e: SpectralError) -> CliError {
-    if e.is_bad_input() {
-        CliError::input(e)
-    } else {
-        CliError::failure(e)
-    }
-}
-
 fn parse_region(values: &[f64]) -> Result<Region, CliError> {
     let v = values::exactly(values, 4, "--region", "RE_MIN,RE_MAX,IM_MIN,IM_MAX")?;
-    Region::new(v[0], v[1], v[2], v[3]).map_err(CliError::input)
+    Ok(Region::new(v[0], v[1], v[2], v[3])?)
 }
 
 /// One root: value, residual, multiplicity, error bound, and for a cluster its radius.
@@ -112,7 +101,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
     problem.check_dense_conversion("`dde roots`")?;
     let region = parse_region(&args.region)?;
     let finder: Box<dyn RootFinder> = if args.guess.is_empty() {
-        finder_by_name(&args.method).map_err(spectral_error)?
+        finder_by_name(&args.method)?
     } else {
         if args.method != "newton" {
             return Err(CliError::input("--guess needs --method newton"));
@@ -131,7 +120,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         Box::new(NewtonFinder::from_guesses(guesses))
     };
     let rp = root_problem(&problem)?;
-    let result = finder.find(&rp, &region).map_err(spectral_error)?;
+    let result = finder.find(&rp, &region)?;
     if args.json {
         let roots: Vec<Value> = result.roots.iter().map(root_json).collect();
         let v = json!({
@@ -206,7 +195,7 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
         ProblemKind::SparseSystem(sys) => spectral_problem_of(sys, &problem.path)?,
         _ => root_problem(&problem)?,
     };
-    let a = abscissa(&rp, method).map_err(spectral_error)?;
+    let a = abscissa(&rp, method)?;
     if args.json {
         let v = json!({
             "file": problem.path.display().to_string(),

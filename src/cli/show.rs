@@ -25,7 +25,7 @@ pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
     // A nonlinear system without an equilibrium is a numerical failure (exit 1).
     if let ProblemKind::Nonlinear(nl) = &problem.kind {
         nl.linearise()
-            .map_err(|e| super::equilibrium::nonlinear_error(&problem, &e))?;
+            .map_err(|e| CliError::in_context(problem.path.display(), &e))?;
     }
     let qp = problem.quasi_polynomial()?;
     let delays: Vec<f64> = match &problem.kind {
@@ -60,7 +60,7 @@ pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
             v["tuning"] = serde_json::to_value(t).map_err(CliError::failure)?;
         }
         if let ProblemKind::Nonlinear(nl) = &problem.kind {
-            let eq = nl.equilibrium().map_err(CliError::failure)?;
+            let eq = nl.equilibrium()?;
             v["states"] = json!(nl.system.states());
             v["equilibrium"] = json!(eq.state);
         }
@@ -93,7 +93,7 @@ pub(crate) fn run(args: &ShowArgs) -> Result<String, CliError> {
         ));
     }
     if let ProblemKind::Nonlinear(nl) = &problem.kind {
-        let eq = nl.equilibrium().map_err(CliError::failure)?;
+        let eq = nl.equilibrium()?;
         out.push(format!("states    [{}]", nl.system.states().join(", ")));
         out.push(format!(
             "x*        [{}] (Newton; the spectrum below is the linearisation's there)",

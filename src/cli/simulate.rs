@@ -91,9 +91,10 @@ impl<S: SampleSink> SampleSink for Progressed<'_, S> {
 /// Resolution of the simulation's progress bar.
 const PROGRESS_STEPS: u64 = 1000;
 
-/// A run that failed (blow-up, a step-size collapse, a fixed point that did not converge) exits
-/// with 1; everything decided by the input alone (including a step too small for the horizon:
-/// `TooManySteps`) with 2.
+/// A simulation error naming the argument behind it where one is (`--t-end`, the step flag,
+/// `--rtol/--atol`, ...); its status from the one map ([`super::status`]): a run that failed
+/// (blow-up, a step-size collapse, a fixed point that did not converge) 1, everything decided
+/// by the input alone (including a step too small for the horizon: `TooManySteps`) 2.
 fn integrator_error(e: SimulationError, step_flag: &str) -> CliError {
     // Name the argument behind each error decided by the input.
     let arg = match &e {
@@ -103,7 +104,7 @@ fn integrator_error(e: SimulationError, step_flag: &str) -> CliError {
                 Some(step_flag)
             }
             IntegratorError::TooManySteps { .. } => {
-                return CliError::input(format!("--t-end and {step_flag}: {e}"))
+                return CliError::in_context(format!("--t-end and {step_flag}"), &e)
             }
             IntegratorError::InvalidTolerance { .. } => Some("--rtol/--atol"),
             IntegratorError::InvalidOutput { .. } => Some("--every"),
@@ -114,16 +115,9 @@ fn integrator_error(e: SimulationError, step_flag: &str) -> CliError {
         SimulationError::NonFiniteForcing { .. } => Some("simulation.forcing_amplitude"),
         _ => None,
     };
-    if let Some(arg) = arg {
-        return CliError::input(format!("{arg}: {e}"));
-    }
-    match e {
-        SimulationError::Integrator(
-            IntegratorError::NonFiniteState { .. }
-            | IntegratorError::StepSizeTooSmall { .. }
-            | IntegratorError::IterationDidNotConverge { .. },
-        ) => CliError::failure(e),
-        _ => CliError::input(e),
+    match arg {
+        Some(arg) => CliError::in_context(arg, &e),
+        None => CliError::from(e),
     }
 }
 
@@ -234,7 +228,7 @@ pub(crate) fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<(), CliErr
     };
     let header = state_names(&problem);
     finish(args, &problem, dde, &header, &options, step_flag, out).map_err(|mut e| {
-        if e.status == 2 && e.message.contains("the history for the delay") {
+        if e.status == super::status::INPUT && e.message.contains("the history for the delay") {
             e.message = format!(
                 "{}: field `{delay_field}` with {step_flag}: {}",
                 problem.path.display(),
@@ -467,7 +461,7 @@ fn run_nonlinear(
         out,
     )
     .map_err(|mut e| {
-        if e.status == 2 && e.message.contains("the history for the delay") {
+        if e.status == super::status::INPUT && e.message.contains("the history for the delay") {
             e.message = format!(
                 "{}: field `nonlinear_system.equations` (its longest delay) with --dt: {}",
                 problem.path.display(),

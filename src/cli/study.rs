@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::path::Path;
 
 use super::CliError;
-use crate::error::{Error, ProblemError};
+use crate::error::ProblemError;
 use crate::problem::Problem;
 use crate::study::boundary::CurveKind;
 use crate::study::chart::{Axis, Chart};
@@ -50,30 +50,21 @@ pub(crate) fn parse_axis(flag: &str, text: &str) -> Result<Axis, CliError> {
 pub(crate) fn check_names(problem: &Problem, names: &[&str]) -> Result<(), CliError> {
     for name in names {
         if !problem.parameter_names().iter().any(|n| n == name) {
-            return Err(CliError::input(ProblemError::UnknownParameter {
+            return Err(ProblemError::UnknownParameter {
                 file: problem.path.clone(),
                 name: (*name).to_string(),
                 known: problem.parameter_names().join(", "),
-            }));
+            }
+            .into());
         }
     }
     Ok(())
 }
 
-/// Exit statuses of a study's errors: bad input 2, a failed computation 1.
-pub(crate) fn study_error(e: Error) -> CliError {
-    match e {
-        Error::Model(m) => CliError::input(m),
-        Error::Problem(p) => CliError::input(p),
-        Error::Spectral(s) => super::roots::spectral_error(s),
-        other => CliError::failure(other),
-    }
-}
-
 /// Reads a problem file's text (kept for the parts of a sharded run) and parses it.
 pub(crate) fn read_problem(path: &Path) -> Result<(String, Problem), CliError> {
     let text = std::fs::read_to_string(path).map_err(|source| {
-        CliError::input(ProblemError::Io {
+        CliError::from(ProblemError::Io {
             file: path.to_path_buf(),
             source,
         })

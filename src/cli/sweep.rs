@@ -8,8 +8,7 @@ use clap::Args;
 use serde_json::{json, Value};
 
 use super::study::{
-    check_names, crossings_json, end_json, member, parse_axis, read_problem, study_error,
-    sweep_json, Progress,
+    check_names, crossings_json, end_json, member, parse_axis, read_problem, sweep_json, Progress,
 };
 use super::tune::parameters_with_overrides;
 use super::{fmt_num, json, CliError};
@@ -163,12 +162,7 @@ fn run_vary(args: &SweepArgs, file: &Path, vary: &str) -> Result<String, CliErro
     let (text, problem) = read_problem(file)?;
     let axis = parse_axis("--vary", vary)?;
     check_names(&problem, &[axis.name.as_str()])?;
-    let shard = args
-        .shard
-        .as_deref()
-        .map(Shard::parse)
-        .transpose()
-        .map_err(CliError::input)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let options = options(args);
     let family = |v: f64| member(&problem, &[(axis.name.as_str(), v)]);
     let indices: Vec<usize> = (0..axis.points)
@@ -183,14 +177,13 @@ fn run_vary(args: &SweepArgs, file: &Path, vary: &str) -> Result<String, CliErro
         &indices,
         &options,
         &|n| progress.inc(n),
-    )
-    .map_err(study_error)?;
+    )?;
     drop(progress);
     if let Some(shard) = shard {
         let indexed: Vec<(usize, engine::Point)> = indices.into_iter().zip(points).collect();
         return Ok(sweep_part(shard, file, &text, vary, &options, &indexed).to_string());
     }
-    let s = engine::finish(&family, points, &options).map_err(study_error)?;
+    let s = engine::finish(&family, points, &options)?;
     if args.json {
         return Ok(sweep_json(&file.display().to_string(), &axis, &s).to_string());
     }
@@ -282,9 +275,8 @@ fn run_variant(args: &SweepArgs, variant: Variant, wbar: &[f64]) -> Result<Strin
         &options,
     )
     .map_err(|e| match e {
-        Error::Model(m) => super::tune::model_arg_error(m),
-        Error::Spectral(e) => super::roots::spectral_error(e),
-        other => CliError::failure(other),
+        Error::Model(m) => super::tune::model_arg_error(&m),
+        other => CliError::from(other),
     })?;
     if args.json {
         let pts: Vec<Value> = s

@@ -35,11 +35,11 @@ pub struct TuneArgs {
     json: bool,
 }
 
-/// A model error as bad input naming the command-line argument behind it (`--freq-hz` or
-/// `--wbar` for the frequency, `--alpha`, `--branch`, `--param NAME`).
-pub(crate) fn model_arg_error(e: crate::ModelError) -> CliError {
+/// A model error naming the command-line argument behind it (`--freq-hz` or `--wbar` for the
+/// frequency, `--alpha`, `--branch`, `--param NAME`); its status from the one map (bad input).
+pub(crate) fn model_arg_error(e: &crate::ModelError) -> CliError {
     use crate::ModelError as M;
-    let arg = match &e {
+    let arg = match e {
         M::NonFinite { field, .. } | M::NotPositive { field, .. } | M::Overflow { field, .. } => {
             match field.as_str() {
                 "omega" => "--freq-hz/--wbar".to_string(),
@@ -52,7 +52,7 @@ pub(crate) fn model_arg_error(e: crate::ModelError) -> CliError {
         M::FrequencyChoice => "--freq-hz/--wbar".to_string(),
         M::InvalidRange { .. } | M::PointCount { .. } => "--wbar".to_string(),
     };
-    CliError::input(format!("{arg}: {e}"))
+    CliError::in_context(arg, e)
 }
 
 /// Applies `NAME=VALUE` overrides to Table 1.
@@ -81,7 +81,7 @@ pub(crate) fn parameters_with_overrides(overrides: &[String]) -> Result<Paramete
         };
         *slot = value;
     }
-    p.validate().map_err(model_arg_error)?;
+    p.validate().map_err(|e| model_arg_error(&e))?;
     Ok(p)
 }
 
@@ -94,7 +94,7 @@ pub(crate) fn run(args: &TuneArgs) -> Result<String, CliError> {
         (None, None) => unreachable!("clap requires one of --freq-hz and --wbar"),
     };
     let t = tuning::tune(&params, args.variant, omega, args.alpha, args.branch)
-        .map_err(model_arg_error)?;
+        .map_err(|e| model_arg_error(&e))?;
     let wbar = omega / params.natural_frequency();
     // Echo the frequency as given rather than as recomputed from omega (no 14.999999999999998).
     let freq_hz = args.freq_hz.unwrap_or_else(|| t.freq_hz());

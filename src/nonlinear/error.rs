@@ -45,11 +45,8 @@ pub enum NonlinearError {
 
 impl NonlinearError {
     /// Whether the error is decided by the input alone (exit status 2) rather than a numerical
-    /// failure (exit status 1).
+    /// failure (exit status 1), as the one map [`crate::cli::ExitStatus`] classifies it.
     pub fn is_input_error(&self) -> bool {
-        matches!(
-            self,
-            NonlinearError::Expr(_) | NonlinearError::Invalid { .. }
-        )
+        crate::cli::ExitStatus::exit_status(self) == crate::cli::status::INPUT
     }
 }

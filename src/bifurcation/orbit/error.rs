@@ -57,13 +57,10 @@ pub enum OrbitError {
 }
 
 impl OrbitError {
-    /// Whether the error is decided by the input alone rather than a numerical failure.
+    /// Whether the error is decided by the input alone (exit status 2) rather than a numerical
+    /// failure (exit status 1), as the one map [`crate::cli::ExitStatus`] classifies it.
     pub fn is_input_error(&self) -> bool {
-        match self {
-            OrbitError::Invalid { .. } | OrbitError::TooLarge { .. } => true,
-            OrbitError::System(e) => e.is_input_error(),
-            _ => false,
-        }
+        crate::cli::ExitStatus::exit_status(self) == crate::cli::status::INPUT
     }
 }
 
