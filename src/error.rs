@@ -129,7 +129,8 @@ pub enum ProblemError {
         known: String,
     },
     /// A sparse `[linear_system]` too large for a computation that needs its dense matrices
-    /// (`dde show`, `roots`, `sweep`, `chart`): bad input, exit status 2.
+    /// (`dde roots`, `sweep`, `chart`, the characteristic quasi-polynomial): bad input, exit
+    /// status 2. (`dde show` describes such a system without dense matrices.)
     #[error("{file}: field `linear_system`: a sparse system of {dim} states is too large for {what}, which converts it to dense matrices (at most {limit} states); `dde simulate` takes it as it is")]
     TooLargeForDense {
         /// The file.

@@ -549,9 +549,10 @@ impl Problem {
     }
 }
 
-/// Largest sparse system (states) that the subcommands needing dense matrices (`show`,
-/// `roots`, `sweep`, `chart`, and `abscissa` until [`spectral_problem_of`] routes large ones
-/// to the sparse characteristic function) convert to dense: `200^2` entries per matrix.
+/// Largest sparse system (states) that the subcommands needing dense matrices (`roots`,
+/// `sweep`, `chart`, `show` for the expansion of `det M(s)`, and `abscissa` until
+/// [`spectral_problem_of`] routes large ones to the sparse characteristic function) convert to
+/// dense: `200^2` entries per matrix. Above it `show` describes the system's structure only.
 pub const MAX_DENSE_FROM_SPARSE: usize = 200;
 
 /// Largest number of rows or columns of a sparse matrix read from a problem file (its column

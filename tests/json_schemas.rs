@@ -158,6 +158,38 @@ fn assert_valid(command: &str, v: &Value) {
     assert!(errors.is_empty(), "{command}: {errors:#?}\n{v}");
 }
 
+/// `dde show --json` of sparse files: 3 states (expanded, with `sparse`) and 300 states (above
+/// the dense limit: `sparse` without `quasi_polynomial`).
+#[test]
+fn show_of_sparse_systems_matches_its_schema() {
+    let dir = std::env::temp_dir().join(format!("dde-schemas-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for n in [3usize, 300] {
+        // A tridiagonal A0 and one delayed entry, as triplets.
+        let mut entries = Vec::new();
+        for i in 0..n {
+            entries.push(format!("[{i}, {i}, -2.0]"));
+            if i + 1 < n {
+                entries.push(format!("[{i}, {}, 1.0]", i + 1));
+                entries.push(format!("[{}, {i}, 1.0]", i + 1));
+            }
+        }
+        let text = format!(
+            "[linear_system]\na0 = {{ rows = {n}, cols = {n}, entries = [{}] }}\n\
+             [[linear_system.delayed]]\ntau = 0.5\na = {{ rows = {n}, cols = {n}, entries = [[0, {}, 0.1]] }}\n",
+            entries.join(", "),
+            n - 1
+        );
+        let path = dir.join(format!("sparse{n}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let v = dde_json(&["show", path.to_str().unwrap(), "--json"]);
+        assert_valid("show", &v);
+        assert!(v["sparse"].is_object(), "{v}");
+        assert_eq!(v["quasi_polynomial"].is_null(), n > 200, "{v}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn every_subcommand_output_matches_its_schema() {
     let cases: &[(&str, &[&str])] = &[
@@ -172,6 +204,10 @@ fn every_subcommand_output_matches_its_schema() {
         ("show", &["show", "docs/examples/resonator.toml", "--json"]),
         ("show", &["show", "docs/examples/neutral.toml", "--json"]),
         ("show", &["show", "docs/examples/oscillator.toml", "--json"]),
+        (
+            "show",
+            &["show", "docs/examples/mackey_glass.toml", "--json"],
+        ),
         (
             "sweep",
             &[

@@ -646,11 +646,9 @@ fn chain_of_4098_states_simulates_from_triplets_and_mtx() {
     assert_eq!(header, format!("t,{last},x0"));
     assert_eq!(rows.len(), 11);
     assert!(rows.iter().all(|r| r.len() == 3));
-    // The subcommands that need dense matrices refuse a system this large: status 2.
-    for cmd in [
-        vec!["show", f.to_str().unwrap()],
-        vec!["roots", f.to_str().unwrap(), "--region", "-1,0,0,1"],
-    ] {
+    // The subcommands that need dense matrices refuse a system this large: status 2 (`show`
+    // describes it without them: `show_describes_a_large_sparse_chain_without_expanding_it`).
+    for cmd in [vec!["roots", f.to_str().unwrap(), "--region", "-1,0,0,1"]] {
         let out = dde(&cmd);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{cmd:?}: {stderr}");
@@ -671,6 +669,99 @@ fn chain_of_4098_states_simulates_from_triplets_and_mtx() {
     ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--states: unknown state `x4098`"));
+}
+
+/// The largest `|i - j|` below and above the diagonal over `entries` and the diagonal.
+fn band(n: usize, entries: &[(usize, usize, f64)]) -> (usize, usize) {
+    let (mut lower, mut upper) = (0, 0);
+    for &(i, j, _) in entries
+        .iter()
+        .chain(&(0..n).map(|i| (i, i, 1.0)).collect::<Vec<_>>())
+    {
+        if i > j {
+            lower = usize::max(lower, i - j);
+        } else {
+            upper = usize::max(upper, j - i);
+        }
+    }
+    (lower, upper)
+}
+
+/// `dde show` of the 4098-state chain (2049 inertias) above the dense limit: status 0, and the
+/// structure known from the chain's definition, never an `n x n` array. With `m` inertias,
+/// `A0` stores `m` entries `th_i' = dth_i` and, on each row `dth_i'`, two entries (angle,
+/// velocity) for inertia `i` and for each of its neighbours: `m + 2 (m + 2 (m - 1)) = 7m - 4`;
+/// `A1` one. The pattern of `M(s)` adds the diagonal of the angle rows (that of the velocity
+/// rows is the damper's, and `A1`'s entry is the last inertia's own stiffness): `8m - 4`. Row
+/// `dth_i'` reaches `th_{i-1}` (3 below the diagonal) and `dth_{i+1}` (2 above). In the
+/// symmetrised pattern the velocity of an interior inertia has 5 neighbours, so no numbering
+/// has a band below 3 on both sides: the chain's own numbering is optimal, and reverse
+/// Cuthill-McKee finds that optimum from the chain's numbering and from a scrambled one.
+#[test]
+fn show_describes_a_large_sparse_chain_without_expanding_it() {
+    let dir = temp_dir("show4098");
+    let m = 2049;
+    let (c, t, f) = chain_files(&dir, m);
+    assert_eq!(c.n, 4098);
+    // The states renumbered by k -> 1025 k mod 4098 (1025 = 5^2 41 is prime to 4098 = 2 3 683).
+    let p = |k: usize| (k * 1025) % c.n;
+    let scramble = |e: &[(usize, usize, f64)]| -> Vec<(usize, usize, f64)> {
+        e.iter().map(|&(i, j, v)| (p(i), p(j), v)).collect()
+    };
+    let scrambled = Chain {
+        n: c.n,
+        a0: scramble(&c.a0),
+        a1: scramble(&c.a1),
+        history: c.history.clone(),
+    };
+    let s = write(&dir, "scrambled.toml", &triplets_toml(&scrambled));
+    let scrambled_band = band(c.n, &[scrambled.a0.clone(), scrambled.a1.clone()].concat());
+    assert!(
+        scrambled_band.0 > 1000 && scrambled_band.1 > 1000,
+        "{scrambled_band:?}"
+    );
+    for (file, as_numbered) in [(&t, (3, 2)), (&f, (3, 2)), (&s, scrambled_band)] {
+        let start = std::time::Instant::now();
+        let v = json(&["show", file.to_str().unwrap(), "--json"]);
+        let elapsed = start.elapsed().as_secs_f64();
+        assert!(elapsed < 20.0, "{}: {elapsed} s", file.display());
+        assert_eq!(v["dim"], 4098);
+        assert_eq!(v["kind"], "linear_system");
+        assert_eq!(v["delays"], serde_json::json!([TAU]));
+        assert_eq!(v["neutral"], false);
+        assert_eq!(v["delay_type"], "retarded");
+        assert_eq!(v["degree"], 4098);
+        assert!(v.get("quasi_polynomial").is_none(), "not expanded");
+        let sp = &v["sparse"];
+        assert_eq!(sp["nonzeros"]["a0"], 7 * m - 4);
+        assert_eq!(sp["nonzeros"]["delayed"], serde_json::json!([1]));
+        assert_eq!(sp["nonzeros"]["total"], 7 * m - 3);
+        let pattern = &sp["pattern"];
+        assert_eq!(pattern["nonzeros"], 8 * m - 4);
+        let b = |k: &str| {
+            (
+                pattern[k]["lower"].as_u64().unwrap() as usize,
+                pattern[k]["upper"].as_u64().unwrap() as usize,
+            )
+        };
+        assert_eq!(b("bandwidth"), as_numbered, "{}", file.display());
+        let (lo, up) = b("bandwidth_rcm");
+        assert_eq!(lo.max(up), 3, "{}: {lo}, {up}", file.display());
+    }
+    // The table says the same.
+    let table = ok_stdout(&["show", t.to_str().unwrap()]);
+    for needle in [
+        "dim       4098",
+        "delays    [0.05]",
+        "type      retarded",
+        &format!("A0 {}, A1 1 (tau = 0.05); total {}", 7 * m - 4, 7 * m - 3),
+        &format!("pattern of {} entries", 8 * m - 4),
+        "3 below, 2 above the diagonal as numbered",
+        "after reverse Cuthill-McKee",
+        "not expanded: 4098 states",
+    ] {
+        assert!(table.contains(needle), "`{needle}` not in\n{table}");
+    }
 }
 
 /// `dde abscissa` above the dense limit takes the sparse path (sparse LU, shift-and-invert

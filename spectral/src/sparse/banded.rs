@@ -17,6 +17,53 @@
 
 use num_complex::Complex64;
 
+use super::SparseMatrix;
+
+/// The band of a sparse matrix: every stored entry `(i, j)` has `i - j <= lower` and
+/// `j - i <= upper`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Bandwidths {
+    /// Sub-diagonals: the largest `i - j` over the stored entries (0 if none is below the
+    /// diagonal).
+    pub lower: usize,
+    /// Super-diagonals: the largest `j - i` over the stored entries (0 if none is above).
+    pub upper: usize,
+}
+
+impl SparseMatrix {
+    /// The band of the stored entries in the order given (an `O(nnz)` pass).
+    pub fn bandwidths(&self) -> Bandwidths {
+        let (mut lower, mut upper) = (0usize, 0usize);
+        for (i, j, _) in self.triplets() {
+            if i > j {
+                lower = lower.max(i - j);
+            } else {
+                upper = upper.max(j - i);
+            }
+        }
+        Bandwidths { lower, upper }
+    }
+
+    /// The band after the symmetric reordering `P A P^T` by reverse Cuthill-McKee on the
+    /// symmetrised pattern, the order the banded LU of `M(s)` uses (module docs of
+    /// `sparse::banded`): `O(nnz log nnz)` work and `O(n + nnz)` memory, no dense array.
+    ///
+    /// # Panics
+    /// If the matrix is not square.
+    pub fn reordered_bandwidths(&self) -> Bandwidths {
+        assert_eq!(
+            self.rows(),
+            self.cols(),
+            "a symmetric reordering needs a square matrix"
+        );
+        let order = BandOrder::reverse_cuthill_mckee(self.rows(), self.col_ptr(), self.row_idx());
+        Bandwidths {
+            lower: order.kl,
+            upper: order.ku,
+        }
+    }
+}
+
 /// Order of the states that makes the pattern banded, and the band's widths.
 #[derive(Debug, Clone)]
 pub(crate) struct BandOrder {

@@ -24,6 +24,7 @@ mod matrix;
 pub mod perron;
 mod system;
 
+pub use banded::Bandwidths;
 pub use determinant::SparseDeterminant;
 
 pub use matrix::SparseMatrix;

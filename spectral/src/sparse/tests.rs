@@ -220,3 +220,31 @@ fn planted_pairs_are_found_and_certified_on_the_sparse_path() {
         assert_eq!(r.stable, Some(p.re < 0.0));
     }
 }
+
+/// A path `0 - 1 - ... - 9` (a tridiagonal pattern) numbered by a scramble: the band as given
+/// is that of the scramble, reverse Cuthill-McKee recovers the path's band `(1, 1)`; an upper
+/// triangle keeps no sub-diagonal.
+#[test]
+fn bandwidths_before_and_after_reverse_cuthill_mckee() {
+    let n = 10;
+    let label = |k: usize| (k * 7) % n; // 7 is prime to 10: a permutation
+    let mut t = Vec::new();
+    for k in 0..n {
+        t.push((label(k), label(k), 2.0));
+        if k + 1 < n {
+            t.push((label(k), label(k + 1), -1.0));
+            t.push((label(k + 1), label(k), -1.0));
+        }
+    }
+    let m = SparseMatrix::from_triplets("path", n, n, &t).unwrap();
+    let given = m.bandwidths();
+    // Neighbours k, k + 1 are labelled 7k, 7k + 7 mod 10: 3 or 7 apart, and 7 occurs.
+    assert_eq!((given.lower, given.upper), (7, 7));
+    let r = m.reordered_bandwidths();
+    assert_eq!((r.lower, r.upper), (1, 1));
+    let u = SparseMatrix::from_triplets("u", 3, 3, &[(0, 2, 1.0), (1, 1, 1.0)]).unwrap();
+    assert_eq!(
+        u.bandwidths(),
+        crate::sparse::Bandwidths { lower: 0, upper: 2 }
+    );
+}
