@@ -648,16 +648,14 @@ fn chain_of_4098_states_simulates_from_triplets_and_mtx() {
     assert!(rows.iter().all(|r| r.len() == 3));
     // The subcommands that need dense matrices refuse a system this large: status 2 (`show`
     // describes it without them: `show_describes_a_large_sparse_chain_without_expanding_it`).
-    for cmd in [vec!["roots", f.to_str().unwrap(), "--region", "-1,0,0,1"]] {
-        let out = dde(&cmd);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{cmd:?}: {stderr}");
-        assert!(
-            stderr.contains("linear_system") && stderr.contains("4098 states"),
-            "{stderr}"
-        );
-        assert!(stderr.contains("too large"), "{stderr}");
-    }
+    let out = dde(&["roots", f.to_str().unwrap(), "--region", "-1,0,0,1"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "roots: {stderr}");
+    assert!(
+        stderr.contains("linear_system") && stderr.contains("4098 states"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("too large"), "{stderr}");
     // An unknown state in --states.
     let out = dde(&[
         "simulate",
