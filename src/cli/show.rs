@@ -3,9 +3,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use serde_json::json;
-
-use serde_json::Value;
+use serde_json::{json, Value};
 use spectral::sparse::Bandwidths;
 use spectral::SparseDelaySystem;
 
