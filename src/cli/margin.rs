@@ -10,9 +10,9 @@ use clap::Args;
 use serde_json::{json, Value};
 
 use super::branch::parse_range;
-use super::study::{check_names, crossings_json, end_json, member, read_problem, study_error};
+use super::study::{check_names, crossings_json, end_json, member, read_problem};
 use super::{fmt_num, CliError};
-use crate::study::margin::{margin, Margin, MarginError};
+use crate::study::margin::{margin, Margin};
 use crate::study::sweep::{EndKind, SweepOptions};
 
 /// Arguments of `dde margin`.
@@ -92,10 +92,7 @@ pub(crate) fn run(args: &MarginArgs) -> Result<String, CliError> {
         args.points,
         &SweepOptions::default(),
     )
-    .map_err(|e| match e {
-        MarginError::Study(e) => study_error(e),
-        other => CliError::input(format!("{}: --vary: {other}", problem.path.display())),
-    })?;
+    .map_err(|e| CliError::in_context(format!("{}: --vary", problem.path.display()), &e))?;
     match m.stable {
         Some(true) => {}
         Some(false) => {
