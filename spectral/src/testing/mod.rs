@@ -24,15 +24,18 @@
 //! Large sparse problems: [`torsional_chain`] (a chain of inertias carrying the extended
 //! delayed resonator, any size), [`passive_chain`] with its closed-form spectrum
 //! ([`passive_chain_roots`]), and [`planted_sparse_system`] (random sparse systems whose
-//! rightmost pair is known by the Lambert W function).
+//! rightmost pair is known by the Lambert W function), [`modal_system`] (many damped modes with
+//! delayed feedback, each mode's roots known from its own quasi-polynomial).
 
 mod chain;
+mod modal;
 mod planted;
 mod planted_dense;
 
 pub use chain::{
     passive_chain, passive_chain_eigenvalues, passive_chain_roots, torsional_chain, ChainParameters,
 };
+pub use modal::{modal_system, ModalParameters, ModalSystem};
 pub use planted::{planted_sparse_system, SplitMix64, PLANTED_DELAYS, PLANTED_MARGIN};
 pub use planted_dense::{
     planted_dense_system, planted_dense_system_coupled, PlantedDense, PLANTED_DENSE_MARGIN,

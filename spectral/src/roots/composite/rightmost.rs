@@ -36,6 +36,9 @@
 //! shift-and-invert Arnoldi ([`crate::roots::composite::sparse_candidates`]) and counts
 //! `det M(s) e^{-phi(s)} / p(s)` instead of `det M(s)`, `p` with the Krylov eigenvalues as zeros
 //! (the same count once those inside are added back: [`crate::roots::kernels::detrend`]).
+//! When its sparsity pattern falls into several connected components, each is certified on its
+//! own and the results combined ([`crate::roots::composite::components`]; exact, the
+//! determinant being the product of the components').
 //!
 //! # The abscissa and its error
 //! The certified roots right of `c` have real parts in `[re_i - e_i, re_i + e_i]` (`e_i` their
@@ -109,6 +112,10 @@ pub struct RightmostOptions {
     pub newton: NewtonOptions,
     /// Argument-principle options.
     pub argument: ArgumentOptions,
+    /// A large sparse system whose pattern falls into several connected components is
+    /// certified component by component ([`crate::roots::composite::components`]); `false`
+    /// solves it as a whole (for tests and comparisons; the same roots, more work).
+    pub split_components: bool,
 }
 
 impl Default for RightmostOptions {
@@ -119,6 +126,7 @@ impl Default for RightmostOptions {
             source: CandidateSource::Collocation,
             newton: NewtonOptions::default(),
             argument: ArgumentOptions::default(),
+            split_components: true,
         }
     }
 }
@@ -325,6 +333,19 @@ pub fn rightmost_with_guesses(
     options: &RightmostOptions,
 ) -> Result<Rightmost, SpectralError> {
     let start = Instant::now();
+    // A reducible sparse system: its components one by one (exact: the determinant is the
+    // product of theirs), else the system as a whole.
+    if let Some(det) = problem
+        .sparse_determinant()
+        .filter(|_| options.split_components)
+    {
+        if let Some(mut r) =
+            crate::roots::composite::components::rightmost_by_components(det.system(), options)
+        {
+            r.stats.wall_time_s = start.elapsed().as_secs_f64();
+            return Ok(r);
+        }
+    }
     let mut best = rightmost_at(problem, guesses, options, None)?;
     let Some((c_n, exact)) = best.chain_bound else {
         return Ok(best);
