@@ -79,11 +79,7 @@ pub fn modal_system(p: &ModalParameters) -> ModalSystem {
     );
     let m = p.modes;
     let mut rng = SplitMix64::new(p.seed ^ 0x40DA_1F00);
-    let step = if m > 1 {
-        1.0 / (m - 1) as f64
-    } else {
-        0.0
-    };
+    let step = if m > 1 { 1.0 / (m - 1) as f64 } else { 0.0 };
     let mut zeta = Vec::with_capacity(m);
     let mut omega = Vec::with_capacity(m);
     let mut gain = Vec::with_capacity(m);

@@ -205,7 +205,10 @@ pub(crate) fn rightmost_by_components(
             .map(|p| p.certification_region.im_max)
             .fold(0.0, f64::max),
     };
-    let mut located: Vec<Root> = parts.iter().flat_map(|p| p.located.iter().copied()).collect();
+    let mut located: Vec<Root> = parts
+        .iter()
+        .flat_map(|p| p.located.iter().copied())
+        .collect();
     located.sort_by(|a, b| b.value.re.total_cmp(&a.value.re));
     let (mut stable, mut why) = verdict(abscissa, abscissa_error, true, &located, None, None);
     // A component proven unstable (an exact zero root, say) makes the system unstable.
@@ -252,7 +255,7 @@ pub(crate) fn rightmost_by_components(
     })
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "testing"))]
 mod tests {
     use super::*;
     use crate::testing::{modal_system, ModalParameters};
@@ -261,7 +264,10 @@ mod tests {
     fn components_of_a_modal_system_and_a_coupled_one() {
         let m = modal_system(&ModalParameters::uncoupled(5, 2));
         let c = connected_components(&m.system);
-        assert_eq!(c, (0..5).map(|j| vec![2 * j, 2 * j + 1]).collect::<Vec<_>>());
+        assert_eq!(
+            c,
+            (0..5).map(|j| vec![2 * j, 2 * j + 1]).collect::<Vec<_>>()
+        );
         let sub = subsystem(&m.system, &c[3]).unwrap();
         let d = sub.to_dense();
         let w = m.omega[3];
@@ -291,7 +297,10 @@ mod tests {
         .unwrap();
         assert!(split.certified && whole.certified);
         assert_eq!(split.stable, Some(true));
-        let (a, b) = (split.rightmost.unwrap().value, whole.rightmost.unwrap().value);
+        let (a, b) = (
+            split.rightmost.unwrap().value,
+            whole.rightmost.unwrap().value,
+        );
         assert!((a - b).norm() <= 1e-9 * (1.0 + a.norm()), "{a} {b}");
         assert!(split.abscissa_error < 1e-9);
         assert!(split.notes[0].starts_with("reducible: 24 connected components"));

@@ -897,7 +897,7 @@ fn counting_line(candidates: &[Root], floor: Option<f64>) -> f64 {
 }
 
 /// Rounds of shifts for a sparse problem before giving up on certifying.
-const SPARSE_ROUNDS: usize = 3;
+const SPARSE_ROUNDS: usize = 4;
 
 struct MoreCandidates {
     next_nodes: usize,

@@ -4,9 +4,9 @@
 //!    on the collocation ([`crate::sparse::krylov`]) gives the eigenvalues nearest `sigma`;
 //!    the distance `rho` of the farthest one accepted is the radius it covers, and the next
 //!    shift is `i (y + rho)`, until `y` passes the bound on the moduli of the roots right of
-//!    the search line ([`crate::sparse::perron`]). Round 0 is one shift at 0 with 8 nodes;
-//!    each later round (a call of `sweep_shifts`) sweeps the axis with 32, 64, then 128 nodes
-//!    and twice the Krylov dimension. Every eigenvalue found is returned as well: the caller
+//!    the search line ([`crate::sparse::perron`]). Round 0 is one shift at 0 with 8 nodes and
+//!    40 steps; each later round (a call of `sweep_shifts`) sweeps the axis, first with 8 nodes
+//!    and 40 steps, then with 32 nodes and 80 steps, then 64 and 160. Every eigenvalue found is returned as well: the caller
 //!    deflates its count by them ([`crate::roots::kernels::detrend`]).
 //! 2. *Newton's method on `M(s) v = 0`* from each eigenvalue right of the search line, with
 //!    its eigenvector (nonlinear inverse iteration, Ruhe, *Algorithms for the nonlinear
@@ -52,10 +52,23 @@ pub(crate) fn sweep_shifts(
 ) -> Round {
     let options = ShiftInvertOptions {
         // Round 0 is one shift at 0, where the roots that matter are the small ones, which few
-        // nodes resolve (Newton polishes them anyway); the sweeps double from 32.
-        nodes: if round == 0 { 8 } else { 16 << round.min(3) },
-        steps: 40 << round.min(2),
-        ..ShiftInvertOptions::default()
+        // nodes resolve (Newton polishes them anyway). Round 1 sweeps with as few: the
+        // collocation of the system shifted to `sigma` resolves the roots within a few
+        // `1 / tau` of `sigma` first, and those are the ones each shift takes. Then the sweeps
+        // take 32 nodes and 80 steps, and twice that.
+        nodes: match round {
+            0 | 1 => 8,
+            r => 16 << (r - 1).min(3),
+        },
+        steps: match round {
+            0 | 1 => 40,
+            r => 40 << (r - 1).min(2),
+        },
+        // The first sweep keeps Ritz pairs of residual up to 1e-4: they only start Newton and
+        // deflate the count (which decides nothing), and at 1e-6 a shift among many close
+        // modes keeps so few that the sweep takes 1.2-1.5x more shifts (measured on the
+        // coupled modal systems, docs/performance.md).
+        tolerance: if round == 1 { 1e-4 } else { 1e-6 },
     };
     let mut eigen: Vec<(Complex64, Vec<Complex64>)> = Vec::new();
     let mut y = 0.0;
