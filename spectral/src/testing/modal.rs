@@ -142,7 +142,7 @@ impl ModalSystem {
     }
 
     /// The uncoupled system's rightmost root (`Im >= 0`) and its error bound: the rightmost of
-    /// the modes' rightmost roots, each certified by [`rightmost`] on the mode's
+    /// the modes' rightmost roots, each certified by [`rightmost()`] on the mode's
     /// quasi-polynomial (an independent method). `None` when the system is coupled or a
     /// mode's certificate fails.
     pub fn planted_rightmost(&self) -> Option<(Complex64, f64)> {
