@@ -28,8 +28,12 @@ pub enum BifurcationError {
 
 impl BifurcationError {
     /// Whether the error is decided by the input alone (exit status 2) rather than a numerical
-    /// failure (exit status 1), as the one map [`crate::cli::ExitStatus`] classifies it.
+    /// failure (exit status 1). The command line's exit-status map (`cli::status`) reads this.
     pub fn is_input_error(&self) -> bool {
-        crate::cli::ExitStatus::exit_status(self) == crate::cli::status::INPUT
+        match self {
+            BifurcationError::Invalid { .. } => true,
+            BifurcationError::Nonlinear(e) => e.is_input_error(),
+            BifurcationError::Numerical(_) => false,
+        }
     }
 }

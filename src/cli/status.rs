@@ -161,25 +161,26 @@ impl ExitStatus for ExprError {
     }
 }
 
+/// The nonlinear, bifurcation and orbit errors classify themselves (`is_input_error`, beside
+/// their variants, an exhaustive match): the library crates' modules must not depend on the
+/// command line.
+fn by_input(input: bool) -> u8 {
+    if input {
+        INPUT
+    } else {
+        FAILURE
+    }
+}
+
 impl ExitStatus for NonlinearError {
     fn exit_status(&self) -> u8 {
-        match self {
-            NonlinearError::Expr(e) => e.exit_status(),
-            NonlinearError::Invalid { .. } => INPUT,
-            // Newton's method for the equilibrium failed; the linearisation there is not a
-            // valid system (a non-finite Jacobian entry at the computed point).
-            NonlinearError::Newton { .. } | NonlinearError::Linearisation { .. } => FAILURE,
-        }
+        by_input(self.is_input_error())
     }
 }
 
 impl ExitStatus for BifurcationError {
     fn exit_status(&self) -> u8 {
-        match self {
-            BifurcationError::Invalid { .. } => INPUT,
-            BifurcationError::Nonlinear(e) => e.exit_status(),
-            BifurcationError::Numerical(_) => FAILURE,
-        }
+        by_input(self.is_input_error())
     }
 }
 
@@ -194,15 +195,7 @@ impl ExitStatus for MarginError {
 
 impl ExitStatus for OrbitError {
     fn exit_status(&self) -> u8 {
-        match self {
-            // A discretisation too large for the dense linear algebra is known from the
-            // degree, the mesh and the dimension before computing.
-            OrbitError::Invalid { .. } | OrbitError::TooLarge { .. } => INPUT,
-            OrbitError::Newton { .. }
-            | OrbitError::Collapsed { .. }
-            | OrbitError::Floquet { .. } => FAILURE,
-            OrbitError::System(e) => e.exit_status(),
-        }
+        by_input(self.is_input_error())
     }
 }
 

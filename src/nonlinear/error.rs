@@ -45,8 +45,16 @@ pub enum NonlinearError {
 
 impl NonlinearError {
     /// Whether the error is decided by the input alone (exit status 2) rather than a numerical
-    /// failure (exit status 1), as the one map [`crate::cli::ExitStatus`] classifies it.
+    /// failure (exit status 1). The command line's exit-status map (`cli::status`) reads this:
+    /// the classification lives here, beside the variants.
     pub fn is_input_error(&self) -> bool {
-        crate::cli::ExitStatus::exit_status(self) == crate::cli::status::INPUT
+        match self {
+            // Every expression error is decided by the file (parse, names, a division by zero
+            // at the given parameters).
+            NonlinearError::Expr(_) | NonlinearError::Invalid { .. } => true,
+            // Newton's method for the equilibrium failed; the linearisation there is not a
+            // valid system (a non-finite Jacobian entry at the computed point).
+            NonlinearError::Newton { .. } | NonlinearError::Linearisation { .. } => false,
+        }
     }
 }

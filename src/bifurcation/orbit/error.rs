@@ -58,9 +58,17 @@ pub enum OrbitError {
 
 impl OrbitError {
     /// Whether the error is decided by the input alone (exit status 2) rather than a numerical
-    /// failure (exit status 1), as the one map [`crate::cli::ExitStatus`] classifies it.
+    /// failure (exit status 1). The command line's exit-status map (`cli::status`) reads this.
     pub fn is_input_error(&self) -> bool {
-        crate::cli::ExitStatus::exit_status(self) == crate::cli::status::INPUT
+        match self {
+            // A discretisation too large for the dense linear algebra is known from the
+            // degree, the mesh and the dimension before computing.
+            OrbitError::Invalid { .. } | OrbitError::TooLarge { .. } => true,
+            OrbitError::Newton { .. }
+            | OrbitError::Collapsed { .. }
+            | OrbitError::Floquet { .. } => false,
+            OrbitError::System(e) => e.is_input_error(),
+        }
     }
 }
 

@@ -32,7 +32,7 @@ use rayon::prelude::*;
 
 use crate::error::SpectralError;
 use crate::linear_system::MAX_EXPANSION_DIM;
-use crate::roots::composite::rightmost::{rightmost, verdict, Rightmost, RightmostOptions};
+use crate::roots::composite::certificate::{verdict, Rightmost, RightmostOptions};
 use crate::roots::problem::Problem;
 use crate::roots::vocabulary::{Region, Root, Stats};
 use crate::sparse::{SparseDelaySystem, SparseDelayedTerm, SparseMatrix};
@@ -123,10 +123,13 @@ fn component_problem(sub: SparseDelaySystem) -> Result<Problem, SpectralError> {
 
 /// The certified rightmost root of a reducible `system` from its components' (module docs);
 /// `None` when the system is connected, or when a component fails or is not certified (then
-/// the caller solves the system as a whole).
+/// the caller solves the system as a whole). `solve` certifies one component: the caller's
+/// [`crate::roots::rightmost()`], passed in so that this module does not depend on the
+/// algorithm that depends on it.
 pub(crate) fn rightmost_by_components(
     system: &SparseDelaySystem,
     options: &RightmostOptions,
+    solve: &(dyn Fn(&Problem, &RightmostOptions) -> Result<Rightmost, SpectralError> + Sync),
 ) -> Option<Rightmost> {
     let components = connected_components(system);
     if components.len() < 2 {
@@ -136,7 +139,7 @@ pub(crate) fn rightmost_by_components(
         .par_iter()
         .map(|states| {
             let problem = component_problem(subsystem(system, states).ok()?).ok()?;
-            rightmost(&problem, options)
+            solve(&problem, options)
                 .ok()
                 .filter(|r| r.certified && r.rightmost.is_some())
         })
@@ -255,9 +258,11 @@ pub(crate) fn rightmost_by_components(
     })
 }
 
-#[cfg(all(test, feature = "testing"))]
+#[cfg(test)]
+#[cfg(feature = "testing")]
 mod tests {
     use super::*;
+    use crate::roots::composite::rightmost::rightmost;
     use crate::testing::{modal_system, ModalParameters};
 
     #[test]
@@ -279,7 +284,10 @@ mod tests {
             ..ModalParameters::uncoupled(5, 2)
         });
         assert_eq!(connected_components(&coupled.system).len(), 1);
-        assert!(rightmost_by_components(&coupled.system, &RightmostOptions::default()).is_none());
+        assert!(
+            rightmost_by_components(&coupled.system, &RightmostOptions::default(), &rightmost)
+                .is_none()
+        );
     }
 
     #[test]

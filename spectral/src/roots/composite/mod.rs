@@ -2,13 +2,15 @@
 //!
 //! - [`refine`]: Newton's method from guesses or from another finder's roots;
 //! - [`auto`]: spectral or QPmR by a cost estimate;
-//! - [`rightmost`]: the certified rightmost root (spectral abscissa);
+//! - [`rightmost`]: the certified rightmost root (spectral abscissa), with its vocabulary in
+//!   [`certificate`] (options, result, verdict);
 //! - [`components`]: the rightmost root of a reducible sparse system from its connected
 //!   components';
 //! - [`sparse_candidates`]: its candidates for large sparse systems (shift-and-invert Arnoldi,
 //!   Newton on `M(s) v = 0`, disc counts).
 
 pub mod auto;
+pub mod certificate;
 pub mod components;
 pub mod refine;
 pub mod rightmost;
