@@ -199,13 +199,32 @@ fn planted_pairs_are_found_and_certified_on_the_sparse_path() {
     // (roots::kernels::detrend), whose cost grows about linearly with the size.
     for (blocks, seed) in [(12usize, 1u64), (20, 2), (30, 3), (150, 4), (600, 5)] {
         let (sys, planted) = crate::testing::planted_sparse_system(blocks, seed);
+        let problem = Problem::from_sparse_system(sys).unwrap();
+        // The whole system through the sparse path (a reducible one would otherwise be split
+        // into its components, roots::composite::components, and never reach it).
         let r = rightmost(
-            &Problem::from_sparse_system(sys).unwrap(),
-            &RightmostOptions::default(),
+            &problem,
+            &RightmostOptions {
+                split_components: false,
+                ..RightmostOptions::default()
+            },
         )
         .unwrap();
         assert!(r.certified, "{blocks} blocks, seed {seed}: {:?}", r.notes);
         assert!(r.stats.krylov_shifts > 0);
+        // The default path (split when reducible) agrees within the two error bounds.
+        let split = rightmost(&problem, &RightmostOptions::default()).unwrap();
+        assert!(
+            split.certified,
+            "{blocks} blocks, seed {seed}: {:?}",
+            split.notes
+        );
+        assert!(
+            (split.abscissa - r.abscissa).abs() <= split.abscissa_error + r.abscissa_error + 1e-12,
+            "{blocks} blocks, seed {seed}: split {} vs whole {}",
+            split.abscissa,
+            r.abscissa
+        );
         let top = r.rightmost.unwrap();
         let p = planted
             .iter()
