@@ -19,6 +19,7 @@
 //! - [`study`]: parameter studies of any problem: sweeps, stable intervals, crossings.
 //! - [`sweep`]: the resonator's sweep over the tuned frequency (a [`study::sweep`] family).
 //! - [`alpha_opt`]: the extended DR's `alpha` minimising the spectral abscissa (scan + Brent).
+//! - [`sensitivity`]: the derivatives `ds/dp` of simple roots with respect to the `[parameters]`.
 //! - [`simulation`]: linear delay systems with harmonic forcing as `integrators::DdeSystem`.
 #![warn(missing_docs)]
 
@@ -36,6 +37,7 @@ pub mod params;
 pub mod png;
 pub mod problem;
 pub mod reference;
+pub mod sensitivity;
 pub mod simulation;
 pub mod stability;
 pub mod study;

@@ -549,6 +549,166 @@ impl Problem {
     }
 }
 
+/// The numbers of a `[quasi_polynomial]` or `[linear_system]` section, evaluated at the file's
+/// parameters, with their total derivatives with respect to one `[parameters]` entry
+/// ([`Problem::section_derivative`], for [`crate::sensitivity`]). Terms are in the file's
+/// order (not merged or sorted); a system's matrices are dense.
+#[derive(Debug, Clone)]
+pub enum SectionDerivative {
+    /// `h(s) = sum_j p_j(s) e^{-s tau_j}`.
+    QuasiPolynomial {
+        /// `tau_j`.
+        delays: Vec<f64>,
+        /// The coefficients of `p_j`, ascending powers of `s`.
+        coefficients: Vec<Vec<f64>>,
+        /// `d tau_j / dp`.
+        d_delays: Vec<f64>,
+        /// `d p_j / dp`, coefficient by coefficient.
+        d_coefficients: Vec<Vec<f64>>,
+    },
+    /// `x'(t) = A0 x(t) + sum_k A_k x(t - tau_k)`.
+    LinearSystem {
+        /// `A0`.
+        a0: DMatrix<f64>,
+        /// `(tau_k, A_k)`.
+        delayed: Vec<(f64, DMatrix<f64>)>,
+        /// `dA0/dp`.
+        d_a0: DMatrix<f64>,
+        /// `(d tau_k / dp, d A_k / dp)`.
+        d_delayed: Vec<(f64, DMatrix<f64>)>,
+    },
+}
+
+impl Problem {
+    /// The section's numbers and their total derivatives with respect to the `[parameters]`
+    /// entry `wrt` ([`ExprParameters::derivatives_with_respect_to`]: symbolic partial
+    /// derivatives of each expression, chained through the parameters defined from others).
+    /// `None` for a resonator or a nonlinear system, whose matrices are not entries of the file.
+    ///
+    /// # Errors
+    /// [`ProblemError::UnknownParameter`] for a name not in `[parameters]`;
+    /// [`ProblemError::TooLargeForDense`] for a sparse system over [`MAX_DENSE_FROM_SPARSE`]
+    /// states; [`ProblemError::Invalid`] naming the field whose derivative cannot be evaluated
+    /// (`sqrt(q)` at `q = 0`).
+    pub fn section_derivative(&self, wrt: &str) -> Result<Option<SectionDerivative>, ProblemError> {
+        if !self.parameters.contains(wrt) {
+            return Err(ProblemError::UnknownParameter {
+                file: self.path.clone(),
+                name: wrt.into(),
+                known: self.parameters.names().collect::<Vec<_>>().join(", "),
+            });
+        }
+        if matches!(
+            self.kind,
+            ProblemKind::Resonator(_) | ProblemKind::Nonlinear(_)
+        ) {
+            return Ok(None);
+        }
+        self.check_dense_conversion("root sensitivities")?;
+        let derivatives = self
+            .parameters
+            .derivatives_with_respect_to(wrt)
+            .map_err(|e| expr_error(&self.path, &format!("parameters.{wrt}"), e))?;
+        let ev = Eval {
+            params: &self.parameters,
+            file: &self.path,
+        };
+        let value = |field: &str, v: &NumberOrExpr| ev.num(field, v);
+        let derivative = |field: &str, v: &NumberOrExpr| {
+            v.derivative(field, &self.parameters, &derivatives)
+                .map_err(|e| expr_error(&self.path, field, e))
+        };
+        let row = |field: &str, r: &[NumberOrExpr], f: &Entry<'_>| {
+            r.iter()
+                .enumerate()
+                .map(|(i, v)| f(&format!("{field}[{i}]"), v))
+                .collect::<Result<Vec<f64>, ProblemError>>()
+        };
+        if let Some(qp) = &self.raw.quasi_polynomial {
+            let rows = |f: &Entry<'_>| {
+                qp.coefficients
+                    .iter()
+                    .enumerate()
+                    .map(|(j, r)| row(&format!("quasi_polynomial.coefficients[{j}]"), r, f))
+                    .collect::<Result<Vec<_>, ProblemError>>()
+            };
+            return Ok(Some(SectionDerivative::QuasiPolynomial {
+                delays: row("quasi_polynomial.delays", &qp.delays, &value)?,
+                coefficients: rows(&value)?,
+                d_delays: row("quasi_polynomial.delays", &qp.delays, &derivative)?,
+                d_coefficients: rows(&derivative)?,
+            }));
+        }
+        let Some(ls) = &self.raw.linear else {
+            return Ok(None);
+        };
+        let delayed = |f: &Entry<'_>| {
+            ls.delayed
+                .iter()
+                .enumerate()
+                .map(|(k, (tau, a))| {
+                    Ok((
+                        f(&format!("linear_system.delayed[{k}].tau"), tau)?,
+                        dense_matrix(a, &format!("linear_system.delayed[{k}].a"), f)?,
+                    ))
+                })
+                .collect::<Result<Vec<_>, ProblemError>>()
+        };
+        Ok(Some(SectionDerivative::LinearSystem {
+            a0: dense_matrix(&ls.a0, "linear_system.a0", &value)?,
+            delayed: delayed(&value)?,
+            d_a0: dense_matrix(&ls.a0, "linear_system.a0", &derivative)?,
+            d_delayed: delayed(&derivative)?,
+        }))
+    }
+}
+
+/// A function of one entry of a section (its value, or its derivative), errors naming the field.
+type Entry<'a> = dyn Fn(&str, &NumberOrExpr) -> Result<f64, ProblemError> + 'a;
+
+/// A matrix of a `[linear_system]` as a dense matrix of `f` of its entries (triplets summed;
+/// a Matrix Market file's numbers are constants).
+fn dense_matrix(
+    source: &MatrixSource,
+    field: &str,
+    f: &Entry<'_>,
+) -> Result<DMatrix<f64>, ProblemError> {
+    Ok(match source {
+        MatrixSource::Dense(rows) => {
+            let n = rows.len();
+            let mut m = DMatrix::zeros(n, n);
+            for (i, r) in rows.iter().enumerate() {
+                for (j, v) in r.iter().enumerate() {
+                    m[(i, j)] = f(&format!("{field}[{i}][{j}]"), v)?;
+                }
+            }
+            m
+        }
+        MatrixSource::Triplets {
+            rows,
+            cols,
+            entries,
+        } => {
+            let mut m = DMatrix::zeros(*rows, *cols);
+            for (k, (i, j, v)) in entries.iter().enumerate() {
+                m[(*i, *j)] += f(&format!("{field}.entries[{k}][2]"), v)?;
+            }
+            m
+        }
+        MatrixSource::File {
+            rows,
+            cols,
+            entries,
+        } => {
+            let mut m = DMatrix::zeros(*rows, *cols);
+            for &(i, j, v) in entries.iter() {
+                m[(i, j)] += f(&format!("{field}.file"), &NumberOrExpr::Number(v))?;
+            }
+            m
+        }
+    })
+}
+
 /// Largest sparse system (states) that the subcommands needing dense matrices (`roots`,
 /// `sweep`, `chart`, `show` for the expansion of `det M(s)`, and `abscissa` until
 /// [`spectral_problem_of`] routes large ones to the sparse characteristic function) convert to

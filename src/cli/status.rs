@@ -24,6 +24,7 @@ use crate::bifurcation::BifurcationError;
 use crate::error::{Error, ModelError, ProblemError};
 use crate::expr::ExprError;
 use crate::nonlinear::NonlinearError;
+use crate::sensitivity::SensitivityError;
 use crate::simulation::SimulationError;
 use crate::study::shard::ShardError;
 use integrators::IntegratorError;
@@ -189,6 +190,15 @@ impl ExitStatus for MarginError {
         match self {
             MarginError::Range { .. } | MarginError::ValueOutside { .. } => INPUT,
             MarginError::Study(e) => e.exit_status(),
+        }
+    }
+}
+
+impl ExitStatus for SensitivityError {
+    fn exit_status(&self) -> u8 {
+        match self {
+            SensitivityError::Unsupported { .. } => INPUT,
+            SensitivityError::Problem(e) => e.exit_status(),
         }
     }
 }

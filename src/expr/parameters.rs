@@ -14,6 +14,7 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 
 use super::ast::{is_reserved, Env, Expr};
+use super::diff::Variable;
 use super::error::ExprError;
 use super::parse::parse;
 
@@ -244,6 +245,98 @@ impl Parameters {
     pub fn eval_str(&self, text: &str) -> Result<f64, ExprError> {
         parse(text)?.eval(self)
     }
+
+    /// The total derivatives `dq/dp` of every parameter `q` with respect to the parameter `wrt`,
+    /// by the chain rule through the definitions: `1` for `wrt` itself, `0` for any other number,
+    /// and for `q` defined by an expression `e`, `sum_r (de/dr) (dr/dp)` over the parameters `r`
+    /// that `e` names, each partial derivative symbolic ([`Expr::derivative`]) and evaluated at
+    /// the parameters' values.
+    ///
+    /// ```
+    /// use torsional_dr::expr::Parameters;
+    /// let t: toml::Table = toml::from_str("a = 2.0\nb = \"a^2\"\nc = \"3 * b + a\"").unwrap();
+    /// let p = Parameters::from_toml(&t).unwrap();
+    /// let d = p.derivatives_with_respect_to("a").unwrap();
+    /// assert_eq!((d["a"], d["b"], d["c"]), (1.0, 4.0, 13.0));
+    /// ```
+    ///
+    /// # Errors
+    /// [`ExprError::UnknownName`] if `wrt` is not a parameter; the evaluation errors of a partial
+    /// derivative at the parameters' values (`sqrt(q)` at `q = 0` divides by zero), located in
+    /// `parameters.NAME`.
+    pub fn derivatives_with_respect_to(
+        &self,
+        wrt: &str,
+    ) -> Result<BTreeMap<String, f64>, ExprError> {
+        if !self.contains(wrt) {
+            return Err(ExprError::UnknownName { name: wrt.into() });
+        }
+        let mut done = BTreeMap::new();
+        for (name, _) in &self.definitions {
+            self.parameter_derivative(name, wrt, &mut done)?;
+        }
+        Ok(done)
+    }
+
+    fn parameter_derivative(
+        &self,
+        name: &str,
+        wrt: &str,
+        done: &mut BTreeMap<String, f64>,
+    ) -> Result<f64, ExprError> {
+        if let Some(&d) = done.get(name) {
+            return Ok(d);
+        }
+        let d = match self.definition(name) {
+            None => return Err(ExprError::UnknownName { name: name.into() }),
+            Some(Definition::Number(_)) => f64::from(u8::from(name == wrt)),
+            Some(Definition::Expr(e)) => {
+                // The definitions are acyclic (checked when they were read): the recursion ends.
+                for dep in &e.usage().names {
+                    if self.contains(dep) {
+                        self.parameter_derivative(dep, wrt, done)?;
+                    }
+                }
+                self.chain_rule(e, done)
+                    .map_err(|err| err.in_field(format!("parameters.{name}")))?
+            }
+        };
+        done.insert(name.into(), d);
+        Ok(d)
+    }
+
+    /// `sum_r (de/dr) (dr/dp)` over the parameters `r` that `e` names, given every `dr/dp`.
+    fn chain_rule(&self, e: &Expr, derivatives: &BTreeMap<String, f64>) -> Result<f64, ExprError> {
+        let mut total = 0.0;
+        for dep in &e.usage().names {
+            let dr = derivatives.get(dep).copied().unwrap_or(0.0);
+            if dr != 0.0 {
+                let partial = e.derivative(&Variable::Current(dep.clone())).simplified();
+                total += partial.eval(self)? * dr;
+            }
+        }
+        if total.is_finite() {
+            Ok(total)
+        } else {
+            Err(ExprError::NonFinite {
+                expr: e.to_string(),
+                value: total,
+            })
+        }
+    }
+
+    /// The total derivative of an expression of the parameters, given the derivatives of every
+    /// parameter from [`Parameters::derivatives_with_respect_to`].
+    ///
+    /// # Errors
+    /// The evaluation errors of a partial derivative (see [`Expr::eval`]).
+    pub fn total_derivative(
+        &self,
+        expr: &Expr,
+        derivatives: &BTreeMap<String, f64>,
+    ) -> Result<f64, ExprError> {
+        self.chain_rule(expr, derivatives)
+    }
 }
 
 impl Env for Parameters {
@@ -272,6 +365,26 @@ impl NumberOrExpr {
         match self {
             NumberOrExpr::Number(v) => finite_number(*v, field),
             NumberOrExpr::Expr(s) => params.eval_str(s).map_err(|e| e.in_field(field)),
+        }
+    }
+
+    /// The total derivative with respect to one parameter, given the derivatives of every
+    /// parameter ([`Parameters::derivatives_with_respect_to`]): `0` for a number; errors are
+    /// located in `field`.
+    ///
+    /// # Errors
+    /// A parse error, or an evaluation error of a partial derivative, in `field`.
+    pub fn derivative(
+        &self,
+        field: &str,
+        params: &Parameters,
+        derivatives: &BTreeMap<String, f64>,
+    ) -> Result<f64, ExprError> {
+        match self {
+            NumberOrExpr::Number(_) => Ok(0.0),
+            NumberOrExpr::Expr(s) => parse(s)
+                .and_then(|e| params.total_derivative(&e, derivatives))
+                .map_err(|e| e.in_field(field)),
         }
     }
 }
