@@ -319,6 +319,37 @@ fn every_subcommand_output_matches_its_schema() {
             &["abscissa", "docs/examples/neutral.toml", "--json"],
         ),
         (
+            "abscissa",
+            &[
+                "abscissa",
+                "docs/examples/delayed_feedback.toml",
+                "--sensitivity",
+                "--json",
+            ],
+        ),
+        (
+            "roots",
+            &[
+                "roots",
+                "docs/examples/hayes.toml",
+                "--region",
+                "-3,1,0,20",
+                "--sensitivity",
+                "--json",
+            ],
+        ),
+        (
+            "roots",
+            &[
+                "roots",
+                "tests/data/cluster5.toml",
+                "--region",
+                "-3,1,-1,1",
+                "--sensitivity",
+                "--json",
+            ],
+        ),
+        (
             "simulate",
             &[
                 "simulate",

@@ -40,6 +40,10 @@ pub(crate) const ROOTS_UNITS: &[(&str, &str)] = &[
     ("error", "1/s"),
     ("cluster_radius", "1/s"),
     ("residual", "1 (relative to the scale of h)"),
+    (
+        "sensitivity",
+        "ds/dp: 1/s (re) and rad/s (im) per unit of the parameter",
+    ),
     ("abscissa", "1/s"),
     ("abscissa_error", "1/s"),
     ("chain_bound", "1/s"),

@@ -9,6 +9,7 @@ use spectral::roots::{finder_by_name, NewtonFinder, Problem as RootProblem, Regi
 
 use super::{fmt_num, json, values, CliError};
 use crate::problem::{spectral_problem_of, Problem, ProblemKind};
+use crate::sensitivity::{RootSensitivity, Sensitivity};
 use crate::stability::{abscissa, AbscissaMethod};
 
 /// Arguments of `dde roots`.
@@ -37,6 +38,10 @@ pub struct RootsArgs {
         value_name = "RE,IM"
     )]
     guess: Vec<f64>,
+    /// Also give each simple root's derivative `ds/dp` with respect to every `[parameters]`
+    /// entry (quasi-polynomial and linear-system files).
+    #[arg(long)]
+    sensitivity: bool,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
@@ -50,6 +55,10 @@ pub struct AbscissaArgs {
     /// The method proposing candidates (`auto` = `spectral`); both certify by counting.
     #[arg(long, default_value = "auto", value_parser = values::abscissa_method())]
     pub(crate) method: String,
+    /// Also give the rightmost root's derivative `ds/dp` with respect to every `[parameters]`
+    /// entry (quasi-polynomial and linear-system files).
+    #[arg(long)]
+    sensitivity: bool,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
@@ -83,6 +92,78 @@ fn root_json(r: &spectral::Root) -> Value {
     })
 }
 
+/// One root's JSON, with its `sensitivity` object when sensitivities were asked for.
+fn root_json_with(r: &spectral::Root, sens: Option<&RootSensitivity>) -> Value {
+    let mut v = root_json(r);
+    if let (Some(sens), Value::Object(map)) = (sens, &mut v) {
+        let entries: serde_json::Map<String, Value> = sens
+            .derivatives
+            .iter()
+            .map(|(name, d)| {
+                (
+                    name.clone(),
+                    d.map_or(Value::Null, |z| json!({"re": z.re, "im": z.im})),
+                )
+            })
+            .collect();
+        map.insert("sensitivity".into(), Value::Object(entries));
+    }
+    v
+}
+
+/// The table lines of one root's sensitivities.
+fn sensitivity_lines(r: &spectral::Root, sens: &RootSensitivity) -> Vec<String> {
+    let mut out = vec![format!(
+        "ds/dp at s = {:.15e} {} {:.15e}i{}",
+        r.value.re,
+        if r.value.im < 0.0 { '-' } else { '+' },
+        r.value.im.abs(),
+        sens.reason
+            .as_ref()
+            .map_or_else(String::new, |why| format!(": none ({why})"))
+    )];
+    if sens.reason.is_none() {
+        for (name, d) in &sens.derivatives {
+            out.push(match d {
+                Some(z) => format!(
+                    "  {name:<12} {:>24.15e} {} {:.15e}i",
+                    z.re,
+                    if z.im < 0.0 { '-' } else { '+' },
+                    z.im.abs()
+                ),
+                None => format!("  {name:<12} not defined"),
+            });
+        }
+    }
+    out
+}
+
+/// The notes of sensitivities: parameters without derivatives, roots that are not simple.
+fn sensitivity_notes(
+    sens: &Sensitivity,
+    roots: &[(&spectral::Root, RootSensitivity)],
+) -> Vec<String> {
+    let mut notes = sens.notes();
+    for (r, rs) in roots {
+        if let Some(why) = &rs.reason {
+            notes.push(format!(
+                "no sensitivity for the root at {}: {why}",
+                fmt_complex(r.value)
+            ));
+        }
+    }
+    notes
+}
+
+fn fmt_complex(z: Complex64) -> String {
+    format!(
+        "{} {} {}i",
+        fmt_num(z.re),
+        if z.im < 0.0 { '-' } else { '+' },
+        fmt_num(z.im.abs())
+    )
+}
+
 fn stats_json(s: &spectral::roots::Stats) -> Value {
     json::stats(
         s.wall_time_s,
@@ -99,6 +180,10 @@ fn stats_json(s: &spectral::roots::Stats) -> Value {
 pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
     problem.check_dense_conversion("`dde roots`")?;
+    let sensitivity = args
+        .sensitivity
+        .then(|| Sensitivity::of(&problem))
+        .transpose()?;
     let region = parse_region(&args.region)?;
     let finder: Box<dyn RootFinder> = if args.guess.is_empty() {
         finder_by_name(&args.method)?
@@ -121,8 +206,21 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
     };
     let rp = root_problem(&problem)?;
     let result = finder.find(&rp, &region)?;
+    let sensitivities: Vec<(&spectral::Root, RootSensitivity)> = match &sensitivity {
+        Some(sens) => result.roots.iter().map(|r| (r, sens.of_root(r))).collect(),
+        None => Vec::new(),
+    };
+    let mut notes = json::notes(&result.notes);
+    if let Some(sens) = &sensitivity {
+        notes.extend(sensitivity_notes(sens, &sensitivities));
+    }
     if args.json {
-        let roots: Vec<Value> = result.roots.iter().map(root_json).collect();
+        let roots: Vec<Value> = result
+            .roots
+            .iter()
+            .enumerate()
+            .map(|(i, r)| root_json_with(r, sensitivities.get(i).map(|x| &x.1)))
+            .collect();
         let v = json!({
             "file": problem.path.display().to_string(),
             "method": result.method,
@@ -134,7 +232,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
             "stop_reason": result.stop_reason.to_string(),
             "chain_bound": result.chain_bound,
             "chain_bound_exact": rp.chain_bound().map(|c| c.1),
-            "notes": json::notes(&result.notes),
+            "notes": notes,
             "stats": stats_json(&result.stats),
         });
         return Ok(json::document("roots", json::ROOTS_UNITS, v).to_string());
@@ -171,7 +269,7 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
         fmt_num(result.stats.wall_time_s),
         result.stats.evaluations
     ));
-    for n in json::notes(&result.notes) {
+    for n in &notes {
         out.push(format!("note       {n}"));
     }
     out.push(format!(
@@ -184,25 +282,43 @@ pub(crate) fn run_roots(args: &RootsArgs) -> Result<String, CliError> {
             r.value.re, r.value.im, r.residual, r.multiplicity, r.error
         ));
     }
+    for (r, rs) in &sensitivities {
+        out.extend(sensitivity_lines(r, rs));
+    }
     Ok(out.join("\n"))
 }
 
 pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
     let problem = Problem::from_file(&args.file)?;
     let method: AbscissaMethod = args.method.parse().map_err(CliError::input)?;
+    let sensitivity = args
+        .sensitivity
+        .then(|| Sensitivity::of(&problem))
+        .transpose()?;
     // A sparse system: dense up to its limit, the sparse characteristic function above.
     let rp = match &problem.kind {
         ProblemKind::SparseSystem(sys) => spectral_problem_of(sys, &problem.path)?,
         _ => root_problem(&problem)?,
     };
     let a = abscissa(&rp, method)?;
+    let rightmost: Option<(&spectral::Root, RootSensitivity)> = match (&sensitivity, &a.rightmost) {
+        (Some(sens), Some(r)) => Some((r, sens.of_root(r))),
+        _ => None,
+    };
+    let mut notes = json::notes(&a.notes);
+    if let Some(sens) = &sensitivity {
+        notes.extend(sensitivity_notes(sens, rightmost.as_slice()));
+    }
     if args.json {
         let v = json!({
             "file": problem.path.display().to_string(),
             "method": args.method,
             "abscissa": a.abscissa,
             "abscissa_error": a.abscissa_error,
-            "rightmost": a.rightmost.as_ref().map(root_json),
+            "rightmost": a
+                .rightmost
+                .as_ref()
+                .map(|r| root_json_with(r, rightmost.as_ref().map(|x| &x.1))),
             "certified": a.certified,
             "stable": a.stable,
             "verdict": a.verdict,
@@ -214,7 +330,7 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
             "strong_abscissa": a.strong.as_ref().map(|t| t.abscissa),
             "strong_abscissa_error": a.strong.as_ref().map(|t| t.abscissa_error),
             "strongly_stable": a.strong.as_ref().map(|t| t.stable),
-            "notes": json::notes(&a.notes),
+            "notes": notes,
             "stats": json::stats(
                 a.wall_time_s,
                 json!({"evaluations": a.evaluations, "krylov_shifts": a.krylov_shifts}),
@@ -268,8 +384,11 @@ pub(crate) fn run_abscissa(args: &AbscissaArgs) -> Result<String, CliError> {
         ));
     }
     out.push(format!("time       {} s", fmt_num(a.wall_time_s)));
-    for n in json::notes(&a.notes) {
+    for n in &notes {
         out.push(format!("note       {n}"));
+    }
+    if let Some((r, rs)) = &rightmost {
+        out.extend(sensitivity_lines(r, rs));
     }
     Ok(out.join("\n"))
 }

@@ -250,7 +250,9 @@ impl Parameters {
     /// by the chain rule through the definitions: `1` for `wrt` itself, `0` for any other number,
     /// and for `q` defined by an expression `e`, `sum_r (de/dr) (dr/dp)` over the parameters `r`
     /// that `e` names, each partial derivative symbolic ([`Expr::derivative`]) and evaluated at
-    /// the parameters' values.
+    /// the parameters' values. `wrt` itself has derivative `1` even when it is defined by an
+    /// expression: it is varied as [`Parameters::set`] varies it, as a number, its definition
+    /// replaced.
     ///
     /// ```
     /// use torsional_dr::expr::Parameters;
@@ -258,6 +260,7 @@ impl Parameters {
     /// let p = Parameters::from_toml(&t).unwrap();
     /// let d = p.derivatives_with_respect_to("a").unwrap();
     /// assert_eq!((d["a"], d["b"], d["c"]), (1.0, 4.0, 13.0));
+    /// assert_eq!(p.derivatives_with_respect_to("b").unwrap()["c"], 3.0);
     /// ```
     ///
     /// # Errors
@@ -289,7 +292,10 @@ impl Parameters {
         }
         let d = match self.definition(name) {
             None => return Err(ExprError::UnknownName { name: name.into() }),
-            Some(Definition::Number(_)) => f64::from(u8::from(name == wrt)),
+            // `wrt` varies on its own even if the file defines it from others, as
+            // `Parameters::set` (and so `--vary`) redefines it as a number.
+            _ if name == wrt => 1.0,
+            Some(Definition::Number(_)) => 0.0,
             Some(Definition::Expr(e)) => {
                 // The definitions are acyclic (checked when they were read): the recursion ends.
                 for dep in &e.usage().names {
