@@ -246,6 +246,11 @@ impl Point {
     }
 }
 
+/// Whether `x` is below [`SIMPLE_ROOT_TOLERANCE`] of `scale` (or not a number).
+fn negligible(x: f64, scale: f64) -> bool {
+    x.is_nan() || x <= SIMPLE_ROOT_TOLERANCE * scale
+}
+
 fn quasi_polynomial_point(
     delays: &[f64],
     coefficients: &[Vec<f64>],
@@ -259,7 +264,7 @@ fn quasi_polynomial_point(
         dh += (dp - tau * p) * e;
         scale += (dp.norm() + tau * p.norm()) * e.norm();
     }
-    if !(dh.norm() > SIMPLE_ROOT_TOLERANCE * scale) {
+    if negligible(dh.norm(), scale) {
         return Err(format!(
             "h'(s) = {:.1e} is negligible against its terms ({scale:.1e}): not a simple root",
             dh.norm()
@@ -305,7 +310,7 @@ fn system_point(
         .map(|(_, &x)| x)
         .reduce(f64::min)
     {
-        if !(second > SIMPLE_ROOT_TOLERANCE * largest) {
+        if negligible(second, largest) {
             return Err(format!(
                 "M(s) has two singular values below {:.1e} (of {largest:.1e}): not a simple root",
                 SIMPLE_ROOT_TOLERANCE * largest
@@ -318,7 +323,7 @@ fn system_point(
     let w = u.column(k).into_owned();
     let denominator = w.dotc(&(&dm * &v));
     let scale = dm.norm();
-    if !(denominator.norm() > SIMPLE_ROOT_TOLERANCE * scale) {
+    if negligible(denominator.norm(), scale) {
         return Err(format!(
             "w^H M'(s) v = {:.1e} is negligible against |M'(s)| = {scale:.1e}: not a simple root",
             denominator.norm()
