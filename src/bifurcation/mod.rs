@@ -65,6 +65,22 @@ pub struct AnalysedPoint {
     pub note: Option<String>,
 }
 
+impl AnalysedPoint {
+    /// A point whose stability could not be computed, with the reason.
+    fn unanalysed(point: BranchPoint, note: Option<String>) -> Self {
+        AnalysedPoint {
+            point,
+            abscissa: None,
+            abscissa_error: None,
+            certified: false,
+            stable: None,
+            unstable_count: None,
+            roots: Vec::new(),
+            note,
+        }
+    }
+}
+
 /// What kind of special point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SpecialKind {
@@ -126,16 +142,7 @@ pub fn analyse_point(
     point: BranchPoint,
     guesses: &[Complex64],
 ) -> AnalysedPoint {
-    let mut out = AnalysedPoint {
-        point,
-        abscissa: None,
-        abscissa_error: None,
-        certified: false,
-        stable: None,
-        unstable_count: None,
-        roots: Vec::new(),
-        note: None,
-    };
+    let mut out = AnalysedPoint::unanalysed(point, None);
     let problem = match linearise(system, &out.point.state)
         .map_err(|e| e.to_string())
         .and_then(|lin| RootProblem::try_from_system(lin).map_err(|e| e.to_string()))
@@ -220,16 +227,7 @@ pub fn continue_equilibria(
         let guesses = points.last().map(|p| p.roots.clone()).unwrap_or_default();
         let analysed = match family.at(point.parameter) {
             Ok(s) => analyse_point(&s, point, &guesses),
-            Err(e) => AnalysedPoint {
-                point,
-                abscissa: None,
-                abscissa_error: None,
-                certified: false,
-                stable: None,
-                unstable_count: None,
-                roots: Vec::new(),
-                note: Some(e.to_string()),
-            },
+            Err(e) => AnalysedPoint::unanalysed(point, Some(e.to_string())),
         };
         points.push(analysed);
     }

@@ -280,17 +280,7 @@ fn diagram(states: &[String], state: usize, b: &EquilibriumBranch) -> Diagram {
         stable: b.points.iter().map(|p| p.stable).collect(),
         solid: None,
     };
-    let markers = b
-        .special_points
-        .iter()
-        .map(|s| Marker {
-            at: (s.parameter, s.state[state]),
-            label: match s.kind {
-                SpecialKind::Hopf => format!(" H ({:.4})", s.parameter),
-                SpecialKind::Fold => format!(" LP ({:.4})", s.parameter),
-            },
-        })
-        .collect();
+    let markers = equilibrium_markers(b, state);
     Diagram {
         title: format!("equilibria of {} along {}", states[state], b.parameter),
         x_label: b.parameter.clone(),
@@ -320,6 +310,20 @@ fn curve_diagram(x: &str, y: &str, curves: &[SpecialCurve]) -> Diagram {
             .collect(),
         markers: Vec::new(),
     }
+}
+
+/// The Hopf points (`H`) and folds (`LP`) of a branch as labelled markers on state `state`.
+pub(crate) fn equilibrium_markers(b: &EquilibriumBranch, state: usize) -> Vec<Marker> {
+    b.special_points
+        .iter()
+        .map(|s| Marker {
+            at: (s.parameter, s.state[state]),
+            label: match s.kind {
+                SpecialKind::Hopf => format!(" H ({:.4})", s.parameter),
+                SpecialKind::Fold => format!(" LP ({:.4})", s.parameter),
+            },
+        })
+        .collect()
 }
 
 /// The index of `--state` (default the first), exit 2 for an unknown name.

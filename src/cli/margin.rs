@@ -10,10 +10,12 @@ use clap::Args;
 use serde_json::{json, Value};
 
 use super::branch::parse_range;
-use super::study::{check_names, crossings_json, end_json, member, read_problem};
+use super::study::{
+    check_names, crossing_line, crossings_json, end_json, kind_name, member, read_problem,
+};
 use super::{fmt_num, CliError};
 use crate::study::margin::{margin, Margin};
-use crate::study::sweep::{EndKind, SweepOptions};
+use crate::study::sweep::SweepOptions;
 
 /// Arguments of `dde margin`.
 #[derive(Debug, Args)]
@@ -30,15 +32,6 @@ pub struct MarginArgs {
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
-}
-
-fn kind(k: EndKind) -> &'static str {
-    match k {
-        EndKind::Crossing => "crossing",
-        EndKind::RangeEnd => "range_end",
-        EndKind::BranchEnd => "branch_end",
-        EndKind::Uncertified => "uncertified",
-    }
 }
 
 fn to_json(file: &str, name: &str, m: &Margin, range: (f64, f64), wall: f64) -> Value {
@@ -126,32 +119,13 @@ pub(crate) fn run(args: &MarginArgs) -> Result<String, CliError> {
             "stable for {name} in [{:.12}, {:.12}] ({} .. {}), grid spacing {}",
             lo.value,
             hi.value,
-            kind(lo.kind).replace('_', " "),
-            kind(hi.kind).replace('_', " "),
+            kind_name(lo.kind).replace('_', " "),
+            kind_name(hi.kind).replace('_', " "),
             fmt_num(m.spacing)
         ));
     }
     for c in &m.crossings {
-        out.push(format!(
-            "crossing at {name} = {:.12}: omega = {} ({}), {}{}",
-            c.value,
-            fmt_num(c.omega),
-            if c.omega > 0.0 {
-                "a Hopf pair"
-            } else {
-                "a real root"
-            },
-            if c.direction > 0 {
-                "destabilising"
-            } else {
-                "stabilising"
-            },
-            if c.confirmed {
-                ""
-            } else {
-                ", NOT confirmed by both methods"
-            }
-        ));
+        out.push(crossing_line(&name, c, 12));
     }
     Ok(out.join("\n"))
 }

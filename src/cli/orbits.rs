@@ -340,17 +340,7 @@ fn diagram(
             .map(|p| (p.orbit.parameter, f(&p.orbit)[state]))
             .collect()
     };
-    let mut markers: Vec<Marker> = equilibria
-        .special_points
-        .iter()
-        .map(|s| Marker {
-            at: (s.parameter, s.state[state]),
-            label: match s.kind {
-                SpecialKind::Hopf => format!(" H ({:.4})", s.parameter),
-                SpecialKind::Fold => format!(" LP ({:.4})", s.parameter),
-            },
-        })
-        .collect();
+    let mut markers = super::branch::equilibrium_markers(equilibria, state);
     for s in &b.special_points {
         // The orbit nearest the special point gives its place on the max curve.
         if let Some(p) = b.points.iter().min_by(|a, c| {

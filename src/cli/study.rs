@@ -120,7 +120,7 @@ impl Drop for Progress {
     }
 }
 
-fn kind_name(k: EndKind) -> &'static str {
+pub(crate) fn kind_name(k: EndKind) -> &'static str {
     match k {
         EndKind::Crossing => "crossing",
         EndKind::RangeEnd => "range_end",
@@ -151,6 +151,30 @@ pub(crate) fn end_json(e: &End, key: &str) -> Value {
     });
     v[key] = json!(e.value);
     v
+}
+
+/// A crossing as a line of a table, the parameter `name` to `digits` decimals.
+pub(crate) fn crossing_line(name: &str, c: &Crossing, digits: usize) -> String {
+    format!(
+        "crossing at {name} = {:.digits$}: omega = {} ({}), {}{}",
+        c.value,
+        super::fmt_num(c.omega),
+        if c.omega > 0.0 {
+            "a Hopf pair"
+        } else {
+            "a real root"
+        },
+        if c.direction > 0 {
+            "destabilising"
+        } else {
+            "stabilising"
+        },
+        if c.confirmed {
+            ""
+        } else {
+            ", NOT confirmed by both methods"
+        }
+    )
 }
 
 /// Crossings as JSON.

@@ -8,7 +8,8 @@ use clap::Args;
 use serde_json::{json, Value};
 
 use super::study::{
-    check_names, crossings_json, end_json, member, parse_axis, read_problem, sweep_json, Progress,
+    check_names, crossing_line, crossings_json, end_json, member, parse_axis, read_problem,
+    sweep_json, Progress,
 };
 use super::tune::parameters_with_overrides;
 use super::{fmt_num, json, CliError};
@@ -224,27 +225,7 @@ fn run_vary(args: &SweepArgs, file: &Path, vary: &str) -> Result<String, CliErro
         ));
     }
     for c in &s.crossings {
-        out.push(format!(
-            "crossing at {} = {:.9}: omega = {} ({}), {}{}",
-            axis.name,
-            c.value,
-            fmt_num(c.omega),
-            if c.omega > 0.0 {
-                "a Hopf pair"
-            } else {
-                "a real root"
-            },
-            if c.direction > 0 {
-                "destabilising"
-            } else {
-                "stabilising"
-            },
-            if c.confirmed {
-                ""
-            } else {
-                ", NOT confirmed by both methods"
-            }
-        ));
+        out.push(crossing_line(&axis.name, c, 9));
     }
     Ok(out.join("\n"))
 }
