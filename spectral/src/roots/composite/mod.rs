@@ -7,9 +7,12 @@
 //! - [`components`]: the rightmost root of a reducible sparse system from its connected
 //!   components';
 //! - [`sparse_candidates`]: its candidates for large sparse systems (shift-and-invert Arnoldi,
-//!   Newton on `M(s) v = 0`, disc counts).
+//!   Newton on `M(s) v = 0`, disc counts);
+//! - [`block_candidates`]: more of them from the roots of the weakly coupled diagonal blocks,
+//!   polished on the full system.
 
 pub mod auto;
+pub mod block_candidates;
 pub mod certificate;
 pub mod components;
 pub mod refine;

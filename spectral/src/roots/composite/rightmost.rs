@@ -77,6 +77,7 @@ use crate::characteristic::{Characteristic, CommensurateDifference};
 use crate::collocation::generator_eigenvalues;
 use crate::error::SpectralError;
 use crate::quasi_polynomial::DelayType;
+use crate::roots::composite::block_candidates::block_round;
 use crate::roots::composite::sparse_candidates::{polish_and_verify, sweep_shifts};
 use crate::roots::finder::RootFinder;
 use crate::roots::finders::qpmr::Qpmr;
@@ -423,6 +424,7 @@ fn rightmost_at(
         probe: c_floor.unwrap_or(0.0),
         probes: 0,
         sparse_rounds: 0,
+        blocks_tried: false,
         eigenvalues: Vec::new(),
         pending: Vec::new(),
     };
@@ -731,6 +733,9 @@ struct MoreCandidates {
     probes: usize,
     /// For a sparse problem: rounds of shifts done ([`sweep_shifts`]).
     sparse_rounds: usize,
+    /// For a sparse problem: whether the weakly coupled blocks' roots were tried
+    /// ([`block_round`]).
+    blocks_tried: bool,
     /// For a sparse problem: the eigenvalues of the collocation the shifts found.
     eigenvalues: Vec<Complex64>,
     /// Eigenvalues of the last collocation left of the window polished first.
@@ -772,6 +777,21 @@ impl MoreCandidates {
                 return Ok(false);
             }
             let line = rect.map(|r| r.re_min);
+            // After the shift at 0, before the sweeps: the roots of the weakly coupled blocks
+            // polished on the full system, when the pattern has such blocks (they only add
+            // candidates and deflation points; the count decides).
+            if self.sparse_rounds >= 1 && !self.blocks_tried {
+                self.blocks_tried = true;
+                if let Some(round) = block_round(det, line, stats) {
+                    notes.push(round.note);
+                    if !round.eigenvalues.is_empty() {
+                        self.eigenvalues.extend(round.eigenvalues);
+                        candidates.extend(round.roots);
+                        *candidates = dedup_roots(std::mem::take(candidates));
+                        return Ok(true);
+                    }
+                }
+            }
             let round = sweep_shifts(det, self.sparse_rounds, line, stats);
             self.sparse_rounds += 1;
             notes.push(round.note);

@@ -177,7 +177,7 @@ pub(crate) fn sweep_shifts(
 /// largest `re - error`, `next` the largest `re + error` below it), less a margin for the
 /// collocation's error. The eigenvalues are verified from the right, so the first two roots
 /// verified fix `c`.
-fn stop_line(roots: &[Root], _line: Option<f64>) -> f64 {
+pub(crate) fn stop_line(roots: &[Root], _line: Option<f64>) -> f64 {
     let a = roots
         .iter()
         .map(|r| r.value.re)
@@ -213,6 +213,19 @@ pub(crate) fn polish_and_verify(
     v0: &[Complex64],
     stats: &mut Stats,
 ) -> Option<Root> {
+    let (s, last_step) = newton(det, s0, v0, stats)?;
+    verify(det, s, last_step, stats)
+}
+
+/// Newton's method on `M(s) v = 0` from `(s, v)` (module docs, step 2): the converged value
+/// (folded to `Im >= 0`) and the length of its last step, or `None` when it does not converge.
+/// Unverified: a point to deflate the count by, or to pass to [`verify`].
+pub(crate) fn newton(
+    det: &SparseDeterminant,
+    s0: Complex64,
+    v0: &[Complex64],
+    stats: &mut Stats,
+) -> Option<(Complex64, f64)> {
     let system = det.system();
     let n = system.dim();
     let mut v: Vec<Complex64> = if v0.len() == n && v0.iter().any(|z| z.norm() > 0.0) {
@@ -271,7 +284,17 @@ pub(crate) fn polish_and_verify(
     if last_step > 1e-8 * (1.0 + s.norm()) {
         return None;
     }
-    let s = fold(s);
+    Some((fold(s), last_step))
+}
+
+/// The disc count around a value Newton converged to with the last step `last_step` (module
+/// docs, step 3): the verified root with its error bound, or `None`.
+pub(crate) fn verify(
+    det: &SparseDeterminant,
+    s: Complex64,
+    last_step: f64,
+    stats: &mut Stats,
+) -> Option<Root> {
     // The disc: from ten times the last step up, until the count is robust and equals 1.
     let mut radius = (10.0 * last_step).max(1e-10 * (1.0 + s.norm()));
     let mut evaluations = 0u64;
