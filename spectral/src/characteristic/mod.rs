@@ -71,6 +71,16 @@ pub trait Characteristic: Send + Sync + fmt::Debug {
     /// vertical line.
     fn max_delay(&self) -> f64;
 
+    /// The largest `tau` of any one factor `e^{-s tau}` that `h` is built from, when `h` is a
+    /// product or determinant of such factors (for `det M(s)`, the largest delay of the
+    /// system, where [`Characteristic::max_delay`] is the largest exponent of a Leibniz term);
+    /// by default [`Characteristic::max_delay`]. The detrended count
+    /// ([`crate::roots::kernels::detrend`]) starts its first pass at this rate, where the fitted
+    /// trend has taken out the turning of the products.
+    fn entry_delay(&self) -> f64 {
+        self.max_delay()
+    }
+
     /// Retarded, neutral or advanced.
     fn delay_type(&self) -> DelayType;
 

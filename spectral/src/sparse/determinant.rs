@@ -233,6 +233,10 @@ impl Characteristic for SparseDeterminant {
         self.span
     }
 
+    fn entry_delay(&self) -> f64 {
+        self.system.max_delay()
+    }
+
     fn delay_type(&self) -> DelayType {
         DelayType::Retarded
     }

@@ -32,7 +32,7 @@ use rayon::prelude::*;
 
 use crate::collocation::generator_eigenvalues;
 use crate::roots::composite::components::subsystem;
-use crate::roots::composite::sparse_candidates::{newton, stop_line, verify, Round};
+use crate::roots::composite::sparse_candidates::{newton, newton_to, stop_line, verify, Round};
 use crate::roots::vocabulary::{Root, Stats};
 use crate::sparse::{SparseDelaySystem, SparseDeterminant};
 
@@ -41,6 +41,10 @@ pub const WEAK_COUPLING: f64 = 0.1;
 
 /// Largest block whose roots are computed (its collocation is dense).
 pub const MAX_BLOCK: usize = 32;
+
+/// The relative Newton step at which a deflation point is accurate enough (its error is then
+/// about the square of this; any point gives the count, a better one saves samples).
+const DEFLATION_STEP: f64 = 1e-6;
 
 /// Chebyshev intervals of a block's collocation (its eigenvalues only start Newton).
 const BLOCK_NODES: usize = 12;
@@ -158,45 +162,52 @@ pub(crate) fn block_round(
         .par_iter()
         .flat_map_iter(|states| block_starts(system, states, search))
         .collect();
-    let polished: Vec<(Complex64, Option<(Complex64, f64)>, Stats)> = starts
+    // Newton to a step of DEFLATION_STEP only (the error is then about its square): these
+    // points deflate the count; the few to verify are polished to convergence below.
+    let polished: Vec<(usize, Option<(Complex64, f64)>, Stats)> = starts
         .par_iter()
-        .map(|(s0, v0)| {
+        .enumerate()
+        .map(|(k, (s0, v0))| {
             let mut st = Stats::default();
-            let r = newton(det, *s0, v0, &mut st);
-            (*s0, r, st)
+            let r = newton_to(det, *s0, v0, DEFLATION_STEP, &mut st);
+            (k, r, st)
         })
         .collect();
-    let mut converged: Vec<(Complex64, f64)> = Vec::new();
+    let mut converged: Vec<(Complex64, usize)> = Vec::new();
     let mut eigenvalues: Vec<Complex64> = Vec::new();
     let mut failed = 0usize;
-    for (s0, r, st) in polished {
+    for (k, r, st) in polished {
         stats.absorb(&st);
         match r {
-            Some((s, step)) => converged.push((s, step)),
+            Some((s, _)) => converged.push((s, k)),
             None => {
                 failed += 1;
                 // An approximate root still deflates (it decides only samples).
-                eigenvalues.push(s0);
+                eigenvalues.push(starts[k].0);
             }
         }
     }
     converged.sort_by(|a, b| b.0.re.total_cmp(&a.0.re));
     // Two starts converging to one root: keep one.
-    let mut distinct: Vec<(Complex64, f64)> = Vec::with_capacity(converged.len());
-    for (s, step) in converged {
+    let mut distinct: Vec<(Complex64, usize)> = Vec::with_capacity(converged.len());
+    for (s, k) in converged {
         if !distinct
             .iter()
-            .any(|(t, _)| (t - s).norm() <= 1e-8 * (1.0 + s.norm()))
+            .any(|(t, _)| (t - s).norm() <= 1e-6 * (1.0 + s.norm()))
         {
-            distinct.push((s, step));
+            distinct.push((s, k));
         }
     }
     let mut roots: Vec<Root> = Vec::new();
     let mut keep = f64::NEG_INFINITY;
-    for &(s, step) in &distinct {
+    for &(s, k) in &distinct {
         if s.re < keep {
             break;
         }
+        // To convergence from the block's start (with its vector), then the disc count.
+        let Some((s, step)) = newton(det, starts[k].0, &starts[k].1, stats) else {
+            continue;
+        };
         if let Some(r) = verify(det, s, step, stats) {
             if !roots
                 .iter()

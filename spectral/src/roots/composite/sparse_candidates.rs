@@ -226,6 +226,19 @@ pub(crate) fn newton(
     v0: &[Complex64],
     stats: &mut Stats,
 ) -> Option<(Complex64, f64)> {
+    newton_to(det, s0, v0, 0.0, stats)
+}
+
+/// As [`newton`], stopping once a step is below `tolerance (1 + |s|)` (0: to convergence, as
+/// [`verify`] needs; larger for a point that only deflates the count, whose error after such
+/// a step is about its square).
+pub(crate) fn newton_to(
+    det: &SparseDeterminant,
+    s0: Complex64,
+    v0: &[Complex64],
+    tolerance: f64,
+    stats: &mut Stats,
+) -> Option<(Complex64, f64)> {
     let system = det.system();
     let n = system.dim();
     let mut v: Vec<Complex64> = if v0.len() == n && v0.iter().any(|z| z.norm() > 0.0) {
@@ -277,11 +290,12 @@ pub(crate) fn newton(
         // they are below 1e-10 relative: quadratic convergence is over).
         if last_step <= 1e-14 * (1.0 + s.norm())
             || (last_step <= 1e-10 * (1.0 + s.norm()) && last_step > 0.5 * previous_step)
+            || last_step <= tolerance * (1.0 + s.norm())
         {
             break;
         }
     }
-    if last_step > 1e-8 * (1.0 + s.norm()) {
+    if last_step > tolerance.max(1e-8) * (1.0 + s.norm()) {
         return None;
     }
     Some((fold(s), last_step))

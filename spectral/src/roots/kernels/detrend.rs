@@ -34,6 +34,19 @@
 //! takes: any points, good, poor or spurious, give the count of `h` (tested with random
 //! ones). A sample still reports `|h|` unchanged, times the unit factor of `e^{-phi} / p`.
 //!
+//! # The first pass
+//! The count's first samples along a vertical edge are at most `pi / (4 tau)` apart
+//! ([`super::argument`]), `tau` the rate at which the function turns there. For `h = det M(s)`
+//! that is the largest exponent of a Leibniz term, about `n tau_max / 2` for a chain of `n`
+//! states (so `O(n)` samples), of which the fitted `phi` takes out the trend. So the fit samples
+//! the first pass at the rate of one factor `e^{-s tau}`
+//! ([`crate::characteristic::Characteristic::entry_delay`]), and `g`'s first pass runs at the
+//! largest `|g'/g|` among the fit's samples away from roots (the residual of the fit), at least
+//! that rate and at most `h`'s own; the step control of the count then bisects wherever
+//! `g` turns faster (a phase step above `pi / 4`, or `|g'/g| |ds| > 1` at either end, which a
+//! root within about one interval of the edge causes). The samples decide the work only:
+//! every test of the count is applied to every interval as before.
+//!
 //! # Sampling ahead
 //! [`Detrended::fit`] samples `h` at the points of the count's first pass
 //! ([`super::argument`]), all at once and in parallel, and keeps them: the count reads them
@@ -70,6 +83,9 @@ pub struct Detrended<'a> {
     cache: HashMap<[u64; 2], Sample>,
     /// Samples served from the cache (they cost no evaluation of `h`).
     hits: AtomicU64,
+    /// The rate of the count's first pass ([`Characteristic::max_delay`] of `g`; module docs,
+    /// "The first pass").
+    first_pass_delay: f64,
 }
 
 /// Most first-pass points per edge sampled ahead of the count.
@@ -102,8 +118,10 @@ impl<'a> Detrended<'a> {
         // leaves with fewer than `per_edge` points, all sampled at once (in parallel): the
         // count reads its first pass from the cache.
         let mut at: Vec<Complex64> = Vec::new();
-        let first_pass =
-            symmetric_first_pass(inner.max_delay(), re_min, re_max, im_top, MAX_PREFETCH);
+        // The fit's own samples: the first pass at the rate of one factor (module docs, "The
+        // first pass"); the count's first pass is that of h itself when the two agree.
+        let coarse = inner.entry_delay().min(inner.max_delay());
+        let first_pass = symmetric_first_pass(coarse, re_min, re_max, im_top, MAX_PREFETCH);
         let corners = [
             Complex64::new(re_max, 0.0),
             Complex64::new(re_max, im_top),
@@ -129,7 +147,7 @@ impl<'a> Detrended<'a> {
             .par_iter()
             .map(|&s| (s, inner.sample(s, false)))
             .collect();
-        let evaluations = sampled.len() as u64;
+        let mut evaluations = sampled.len() as u64;
         let mut points: Vec<(Complex64, Complex64)> = Vec::with_capacity(sampled.len());
         for (s, sample) in sampled {
             cache.insert(key(s), sample);
@@ -145,6 +163,8 @@ impl<'a> Detrended<'a> {
         }
         let mut keep = vec![true; points.len()];
         let mut slope = None;
+        // The largest |g'/g| = |h'/h - p'/p - phi'| among the samples the fit keeps.
+        let mut rate = f64::INFINITY;
         // Least squares, then once more without the samples the fit misses by far (poles).
         for _ in 0..2 {
             let rows: Vec<usize> = (0..points.len()).filter(|&i| keep[i]).collect();
@@ -182,10 +202,50 @@ impl<'a> Detrended<'a> {
             for (k, m) in keep.iter_mut().zip(&misfit) {
                 *k = *m <= 4.0 * median;
             }
+            rate = misfit
+                .iter()
+                .zip(&keep)
+                .filter(|(_, &k)| k)
+                .map(|(m, _)| *m)
+                .fold(0.0, f64::max);
             slope = Some(coefficients);
         }
+        let Some(slope) = slope else {
+            return (None, evaluations);
+        };
+        // The count's first pass: at the rate g turns where no root is near (the fit's
+        // residual), at least that of one factor, at most that of h (module docs).
+        let full = inner.max_delay();
+        let first_pass_delay = if coarse < full && rate.is_finite() {
+            rate.max(coarse).min(full)
+        } else {
+            full
+        };
+        if first_pass_delay > coarse {
+            let more: Vec<Complex64> = symmetric_first_pass(
+                first_pass_delay,
+                re_min,
+                re_max,
+                im_top,
+                MAX_PREFETCH,
+            )
+            .into_iter()
+            .flatten()
+            .filter(|&s| !cache.contains_key(&key(s)))
+            .collect();
+            let mut seen = std::collections::HashSet::with_capacity(more.len());
+            let more: Vec<Complex64> = more.into_iter().filter(|&s| seen.insert(key(s))).collect();
+            let sampled: Vec<(Complex64, Sample)> = more
+                .par_iter()
+                .map(|&s| (s, inner.sample(s, false)))
+                .collect();
+            evaluations += sampled.len() as u64;
+            for (s, sample) in sampled {
+                cache.insert(key(s), sample);
+            }
+        }
         (
-            slope.map(|slope| Self {
+            Some(Self {
                 inner,
                 centre,
                 radius,
@@ -193,6 +253,7 @@ impl<'a> Detrended<'a> {
                 poles,
                 cache,
                 hits: AtomicU64::new(0),
+                first_pass_delay,
             }),
             evaluations,
         )
@@ -338,8 +399,13 @@ impl Characteristic for Detrended<'_> {
         self.inner.delay_span()
     }
 
+    /// The rate of the count's first pass (module docs, "The first pass").
     fn max_delay(&self) -> f64 {
-        self.inner.max_delay()
+        self.first_pass_delay
+    }
+
+    fn entry_delay(&self) -> f64 {
+        self.first_pass_delay
     }
 
     fn delay_type(&self) -> DelayType {
@@ -439,6 +505,7 @@ impl<'a> Detrended<'a> {
             poles: upper_half(poles),
             cache: HashMap::new(),
             hits: AtomicU64::new(0),
+            first_pass_delay: inner.max_delay(),
         }
     }
 }
