@@ -37,6 +37,12 @@ pub struct RightmostOptions {
     /// certified component by component ([`crate::roots::composite::components`]); `false`
     /// solves it as a whole (for tests and comparisons; the same roots, more work).
     pub split_components: bool,
+    /// A large sparse system that falls into small blocks once its weak couplings are dropped
+    /// takes candidates from the blocks' roots polished on the full system
+    /// ([`crate::roots::composite::block_candidates`]) before the Krylov sweeps; `false` goes
+    /// from the shift at 0 to the sweeps (for tests and comparisons; the count decides either
+    /// way).
+    pub block_candidates: bool,
 }
 
 impl Default for RightmostOptions {
@@ -48,6 +54,7 @@ impl Default for RightmostOptions {
             newton: NewtonOptions::default(),
             argument: ArgumentOptions::default(),
             split_components: true,
+            block_candidates: true,
         }
     }
 }

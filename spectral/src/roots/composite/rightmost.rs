@@ -780,7 +780,7 @@ impl MoreCandidates {
             // After the shift at 0, before the sweeps: the roots of the weakly coupled blocks
             // polished on the full system, when the pattern has such blocks (they only add
             // candidates and deflation points; the count decides).
-            if self.sparse_rounds >= 1 && !self.blocks_tried {
+            if self.sparse_rounds >= 1 && !self.blocks_tried && options.block_candidates {
                 self.blocks_tried = true;
                 if let Some(round) = block_round(det, line, stats) {
                     notes.push(round.note);

@@ -521,6 +521,10 @@ mod tests {
     struct Planted {
         roots: Vec<Complex64>,
         calls: AtomicU64,
+        /// What it reports as its `max_delay` and `entry_delay` (0: none), as a determinant
+        /// whose Leibniz span is far above the delay of any one factor would.
+        span: f64,
+        entry: f64,
     }
 
     impl Planted {
@@ -528,6 +532,8 @@ mod tests {
             Self {
                 roots,
                 calls: AtomicU64::new(0),
+                span: 0.0,
+                entry: 0.0,
             }
         }
 
@@ -563,7 +569,10 @@ mod tests {
             0.0
         }
         fn max_delay(&self) -> f64 {
-            0.0
+            self.span
+        }
+        fn entry_delay(&self) -> f64 {
+            self.entry
         }
         fn delay_type(&self) -> DelayType {
             DelayType::Retarded
@@ -696,6 +705,57 @@ mod tests {
         );
         let sample = d.sample(s, false);
         assert!((sample.dh - out[1]).norm() <= 1e-12 * out[1].norm());
+    }
+
+    /// A first pass at the rate of one factor (`entry_delay`) instead of the span: the same,
+    /// planted count with good, poor or no deflation points, and fewer samples than the span's
+    /// first pass.
+    #[test]
+    fn the_first_pass_at_the_entry_rate_gives_the_count_of_h() {
+        let options = ArgumentOptions::default();
+        let mut seed = 31u64;
+        let (re_min, re_max, top) = (-0.055, 25.0, 25.0);
+        for trial in 0..6 {
+            let mut q = chain_like(200, 20.0, 1 + trial % 3, &mut seed);
+            let expected = q.inside(re_min, re_max, top);
+            let poles: Vec<Complex64> = match trial % 3 {
+                0 => Vec::new(),
+                // Most roots to 1e-8, some missing.
+                1 => q
+                    .roots
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| k % 7 != 0)
+                    .map(|(_, r)| *r + Complex64::from_polar(1e-8, 6.3 * rng(&mut seed)))
+                    .collect(),
+                // Poor: off by up to 1e-2, and spurious ones.
+                _ => {
+                    let mut p: Vec<Complex64> = q
+                        .roots
+                        .iter()
+                        .map(|r| {
+                            *r + Complex64::from_polar(1e-2 * rng(&mut seed), 6.3 * rng(&mut seed))
+                        })
+                        .collect();
+                    p.extend((0..20).map(|_| Complex64::new(-0.05, top * rng(&mut seed))));
+                    p
+                }
+            };
+            let mut evaluations = [0u64; 2];
+            for (k, entry) in [200.0, 0.5].into_iter().enumerate() {
+                q.span = 200.0;
+                q.entry = entry;
+                let (d, fit) = Detrended::fit(&q, re_min, re_max, top, 16, 24, &poles);
+                let d = d.expect("a fit");
+                let c = d.count_symmetric(re_min, re_max, top, &options).unwrap();
+                assert_eq!(c.count, expected, "trial {trial}, entry {entry}");
+                evaluations[k] = fit + c.evaluations - d.cache_hits();
+            }
+            assert!(
+                evaluations[1] < evaluations[0],
+                "trial {trial}: {evaluations:?}"
+            );
+        }
     }
 
     /// Whatever points `p` divides by (near roots, far from them, inside, outside, next to
