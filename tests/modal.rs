@@ -148,8 +148,7 @@ fn coupled_abscissa_from_blocks_is_the_dense_paths() {
         assert!(r.certified, "{modes} modes: {:?}", r.notes);
         assert!(d.certified, "{modes} modes, dense: {:?}", d.notes);
         // (When the shift at 0 certifies alone, no further candidates are sought.)
-        if r
-            .notes
+        if r.notes
             .iter()
             .any(|n| n.starts_with(&format!("weakly coupled blocks: {modes} blocks")))
         {
@@ -199,7 +198,10 @@ fn coupled_large_certificate_is_consistent() {
     let r = rightmost(&problem, &RightmostOptions::default()).unwrap();
     assert!(r.certified, "{:?}", r.notes);
     assert_eq!(r.stable, Some(true), "{}", r.verdict);
-    assert!(r.notes.iter().any(|n| n.starts_with("weakly coupled blocks: 1024 blocks")));
+    assert!(r
+        .notes
+        .iter()
+        .any(|n| n.starts_with("weakly coupled blocks: 1024 blocks")));
     assert!(r.stats.krylov_shifts <= 1, "{:?}", r.notes);
     assert!(!r.roots.is_empty());
     assert!(r
@@ -229,7 +231,13 @@ fn coupled_large_certificate_is_consistent() {
     )
     .unwrap();
     assert!(with.certified && without.certified, "{:?}", without.notes);
-    assert!(!without.notes.iter().any(|n| n.starts_with("weakly coupled")));
-    let (a, b) = (with.rightmost.unwrap().value, without.rightmost.unwrap().value);
+    assert!(!without
+        .notes
+        .iter()
+        .any(|n| n.starts_with("weakly coupled")));
+    let (a, b) = (
+        with.rightmost.unwrap().value,
+        without.rightmost.unwrap().value,
+    );
     assert!((a - b).norm() <= 1e-9, "{a} {b}");
 }

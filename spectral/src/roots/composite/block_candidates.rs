@@ -42,6 +42,9 @@ pub const WEAK_COUPLING: f64 = 0.1;
 /// Largest block whose roots are computed (its collocation is dense).
 pub const MAX_BLOCK: usize = 32;
 
+/// A value Newton converged to and its last step.
+type Polished = (Complex64, f64);
+
 /// The relative Newton step at which a deflation point is accurate enough (its error is then
 /// about the square of this; any point gives the count, a better one saves samples).
 const DEFLATION_STEP: f64 = 1e-6;
@@ -164,7 +167,7 @@ pub(crate) fn block_round(
         .collect();
     // Newton to a step of DEFLATION_STEP only (the error is then about its square): these
     // points deflate the count; the few to verify are polished to convergence below.
-    let polished: Vec<(usize, Option<(Complex64, f64)>, Stats)> = starts
+    let polished: Vec<(usize, Option<Polished>, Stats)> = starts
         .par_iter()
         .enumerate()
         .map(|(k, (s0, v0))| {

@@ -20,7 +20,7 @@ pub enum CandidateSource {
     Qpmr,
 }
 
-/// Options of [`rightmost`].
+/// Options of [`crate::roots::rightmost()`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RightmostOptions {
     /// Collocation intervals for the first candidates.
@@ -84,7 +84,7 @@ pub struct Rightmost {
     /// The roots found in it, rightmost first (`Im >= 0`; each stands for its conjugate too).
     pub roots: Vec<Root>,
     /// Every root located on the way (folded to `Im >= 0`), in or out of the rectangle: the
-    /// starting guesses to pass to [`rightmost_with_guesses`] at the next point of a sweep.
+    /// starting guesses to pass to [`crate::roots::rightmost_with_guesses`] at the next point of a sweep.
     pub located: Vec<Root>,
     /// For a neutral problem, the nominal chain bound and whether it is exact
     /// ([`crate::roots::chain_bound`]).

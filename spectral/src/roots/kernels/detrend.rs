@@ -222,17 +222,12 @@ impl<'a> Detrended<'a> {
             full
         };
         if first_pass_delay > coarse {
-            let more: Vec<Complex64> = symmetric_first_pass(
-                first_pass_delay,
-                re_min,
-                re_max,
-                im_top,
-                MAX_PREFETCH,
-            )
-            .into_iter()
-            .flatten()
-            .filter(|&s| !cache.contains_key(&key(s)))
-            .collect();
+            let more: Vec<Complex64> =
+                symmetric_first_pass(first_pass_delay, re_min, re_max, im_top, MAX_PREFETCH)
+                    .into_iter()
+                    .flatten()
+                    .filter(|&s| !cache.contains_key(&key(s)))
+                    .collect();
             let mut seen = std::collections::HashSet::with_capacity(more.len());
             let more: Vec<Complex64> = more.into_iter().filter(|&s| seen.insert(key(s))).collect();
             let sampled: Vec<(Complex64, Sample)> = more
