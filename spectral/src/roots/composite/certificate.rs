@@ -20,7 +20,7 @@ pub enum CandidateSource {
     Qpmr,
 }
 
-/// Options of [`rightmost`].
+/// Options of [`crate::roots::rightmost()`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RightmostOptions {
     /// Collocation intervals for the first candidates.
@@ -37,6 +37,12 @@ pub struct RightmostOptions {
     /// certified component by component ([`crate::roots::composite::components`]); `false`
     /// solves it as a whole (for tests and comparisons; the same roots, more work).
     pub split_components: bool,
+    /// A large sparse system that falls into small blocks once its weak couplings are dropped
+    /// takes candidates from the blocks' roots polished on the full system
+    /// ([`crate::roots::composite::block_candidates`]) before the Krylov sweeps; `false` goes
+    /// from the shift at 0 to the sweeps (for tests and comparisons; the count decides either
+    /// way).
+    pub block_candidates: bool,
 }
 
 impl Default for RightmostOptions {
@@ -48,6 +54,7 @@ impl Default for RightmostOptions {
             newton: NewtonOptions::default(),
             argument: ArgumentOptions::default(),
             split_components: true,
+            block_candidates: true,
         }
     }
 }
@@ -77,7 +84,7 @@ pub struct Rightmost {
     /// The roots found in it, rightmost first (`Im >= 0`; each stands for its conjugate too).
     pub roots: Vec<Root>,
     /// Every root located on the way (folded to `Im >= 0`), in or out of the rectangle: the
-    /// starting guesses to pass to [`rightmost_with_guesses`] at the next point of a sweep.
+    /// starting guesses to pass to [`crate::roots::rightmost_with_guesses`] at the next point of a sweep.
     pub located: Vec<Root>,
     /// For a neutral problem, the nominal chain bound and whether it is exact
     /// ([`crate::roots::chain_bound`]).

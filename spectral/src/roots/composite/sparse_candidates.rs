@@ -177,7 +177,7 @@ pub(crate) fn sweep_shifts(
 /// largest `re - error`, `next` the largest `re + error` below it), less a margin for the
 /// collocation's error. The eigenvalues are verified from the right, so the first two roots
 /// verified fix `c`.
-fn stop_line(roots: &[Root], _line: Option<f64>) -> f64 {
+pub(crate) fn stop_line(roots: &[Root], _line: Option<f64>) -> f64 {
     let a = roots
         .iter()
         .map(|r| r.value.re)
@@ -213,6 +213,32 @@ pub(crate) fn polish_and_verify(
     v0: &[Complex64],
     stats: &mut Stats,
 ) -> Option<Root> {
+    let (s, last_step) = newton(det, s0, v0, stats)?;
+    verify(det, s, last_step, stats)
+}
+
+/// Newton's method on `M(s) v = 0` from `(s, v)` (module docs, step 2): the converged value
+/// (folded to `Im >= 0`) and the length of its last step, or `None` when it does not converge.
+/// Unverified: a point to deflate the count by, or to pass to [`verify`].
+pub(crate) fn newton(
+    det: &SparseDeterminant,
+    s0: Complex64,
+    v0: &[Complex64],
+    stats: &mut Stats,
+) -> Option<(Complex64, f64)> {
+    newton_to(det, s0, v0, 0.0, stats)
+}
+
+/// As [`newton`], stopping once a step is below `tolerance (1 + |s|)` (0: to convergence, as
+/// [`verify`] needs; larger for a point that only deflates the count, whose error after such
+/// a step is about its square).
+pub(crate) fn newton_to(
+    det: &SparseDeterminant,
+    s0: Complex64,
+    v0: &[Complex64],
+    tolerance: f64,
+    stats: &mut Stats,
+) -> Option<(Complex64, f64)> {
     let system = det.system();
     let n = system.dim();
     let mut v: Vec<Complex64> = if v0.len() == n && v0.iter().any(|z| z.norm() > 0.0) {
@@ -264,14 +290,25 @@ pub(crate) fn polish_and_verify(
         // they are below 1e-10 relative: quadratic convergence is over).
         if last_step <= 1e-14 * (1.0 + s.norm())
             || (last_step <= 1e-10 * (1.0 + s.norm()) && last_step > 0.5 * previous_step)
+            || last_step <= tolerance * (1.0 + s.norm())
         {
             break;
         }
     }
-    if last_step > 1e-8 * (1.0 + s.norm()) {
+    if last_step > tolerance.max(1e-8) * (1.0 + s.norm()) {
         return None;
     }
-    let s = fold(s);
+    Some((fold(s), last_step))
+}
+
+/// The disc count around a value Newton converged to with the last step `last_step` (module
+/// docs, step 3): the verified root with its error bound, or `None`.
+pub(crate) fn verify(
+    det: &SparseDeterminant,
+    s: Complex64,
+    last_step: f64,
+    stats: &mut Stats,
+) -> Option<Root> {
     // The disc: from ten times the last step up, until the count is robust and equals 1.
     let mut radius = (10.0 * last_step).max(1e-10 * (1.0 + s.norm()));
     let mut evaluations = 0u64;

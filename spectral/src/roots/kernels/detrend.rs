@@ -34,6 +34,19 @@
 //! takes: any points, good, poor or spurious, give the count of `h` (tested with random
 //! ones). A sample still reports `|h|` unchanged, times the unit factor of `e^{-phi} / p`.
 //!
+//! # The first pass
+//! The count's first samples along a vertical edge are at most `pi / (4 tau)` apart
+//! ([`super::argument`]), `tau` the rate at which the function turns there. For `h = det M(s)`
+//! that is the largest exponent of a Leibniz term, about `n tau_max / 2` for a chain of `n`
+//! states (so `O(n)` samples), of which the fitted `phi` takes out the trend. So the fit samples
+//! the first pass at the rate of one factor `e^{-s tau}`
+//! ([`crate::characteristic::Characteristic::entry_delay`]), and `g`'s first pass runs at the
+//! largest `|g'/g|` among the fit's samples away from roots (the residual of the fit), at least
+//! that rate and at most `h`'s own; the step control of the count then bisects wherever
+//! `g` turns faster (a phase step above `pi / 4`, or `|g'/g| |ds| > 1` at either end, which a
+//! root within about one interval of the edge causes). The samples decide the work only:
+//! every test of the count is applied to every interval as before.
+//!
 //! # Sampling ahead
 //! [`Detrended::fit`] samples `h` at the points of the count's first pass
 //! ([`super::argument`]), all at once and in parallel, and keeps them: the count reads them
@@ -70,6 +83,9 @@ pub struct Detrended<'a> {
     cache: HashMap<[u64; 2], Sample>,
     /// Samples served from the cache (they cost no evaluation of `h`).
     hits: AtomicU64,
+    /// The rate of the count's first pass ([`Characteristic::max_delay`] of `g`; module docs,
+    /// "The first pass").
+    first_pass_delay: f64,
 }
 
 /// Most first-pass points per edge sampled ahead of the count.
@@ -102,8 +118,10 @@ impl<'a> Detrended<'a> {
         // leaves with fewer than `per_edge` points, all sampled at once (in parallel): the
         // count reads its first pass from the cache.
         let mut at: Vec<Complex64> = Vec::new();
-        let first_pass =
-            symmetric_first_pass(inner.max_delay(), re_min, re_max, im_top, MAX_PREFETCH);
+        // The fit's own samples: the first pass at the rate of one factor (module docs, "The
+        // first pass"); the count's first pass is that of h itself when the two agree.
+        let coarse = inner.entry_delay().min(inner.max_delay());
+        let first_pass = symmetric_first_pass(coarse, re_min, re_max, im_top, MAX_PREFETCH);
         let corners = [
             Complex64::new(re_max, 0.0),
             Complex64::new(re_max, im_top),
@@ -129,7 +147,7 @@ impl<'a> Detrended<'a> {
             .par_iter()
             .map(|&s| (s, inner.sample(s, false)))
             .collect();
-        let evaluations = sampled.len() as u64;
+        let mut evaluations = sampled.len() as u64;
         let mut points: Vec<(Complex64, Complex64)> = Vec::with_capacity(sampled.len());
         for (s, sample) in sampled {
             cache.insert(key(s), sample);
@@ -145,6 +163,8 @@ impl<'a> Detrended<'a> {
         }
         let mut keep = vec![true; points.len()];
         let mut slope = None;
+        // The largest |g'/g| = |h'/h - p'/p - phi'| among the samples the fit keeps.
+        let mut rate = f64::INFINITY;
         // Least squares, then once more without the samples the fit misses by far (poles).
         for _ in 0..2 {
             let rows: Vec<usize> = (0..points.len()).filter(|&i| keep[i]).collect();
@@ -182,10 +202,45 @@ impl<'a> Detrended<'a> {
             for (k, m) in keep.iter_mut().zip(&misfit) {
                 *k = *m <= 4.0 * median;
             }
+            rate = misfit
+                .iter()
+                .zip(&keep)
+                .filter(|(_, &k)| k)
+                .map(|(m, _)| *m)
+                .fold(0.0, f64::max);
             slope = Some(coefficients);
         }
+        let Some(slope) = slope else {
+            return (None, evaluations);
+        };
+        // The count's first pass: at the rate g turns where no root is near (the fit's
+        // residual), at least that of one factor, at most that of h (module docs).
+        let full = inner.max_delay();
+        let first_pass_delay = if coarse < full && rate.is_finite() {
+            rate.max(coarse).min(full)
+        } else {
+            full
+        };
+        if first_pass_delay > coarse {
+            let more: Vec<Complex64> =
+                symmetric_first_pass(first_pass_delay, re_min, re_max, im_top, MAX_PREFETCH)
+                    .into_iter()
+                    .flatten()
+                    .filter(|&s| !cache.contains_key(&key(s)))
+                    .collect();
+            let mut seen = std::collections::HashSet::with_capacity(more.len());
+            let more: Vec<Complex64> = more.into_iter().filter(|&s| seen.insert(key(s))).collect();
+            let sampled: Vec<(Complex64, Sample)> = more
+                .par_iter()
+                .map(|&s| (s, inner.sample(s, false)))
+                .collect();
+            evaluations += sampled.len() as u64;
+            for (s, sample) in sampled {
+                cache.insert(key(s), sample);
+            }
+        }
         (
-            slope.map(|slope| Self {
+            Some(Self {
                 inner,
                 centre,
                 radius,
@@ -193,6 +248,7 @@ impl<'a> Detrended<'a> {
                 poles,
                 cache,
                 hits: AtomicU64::new(0),
+                first_pass_delay,
             }),
             evaluations,
         )
@@ -338,8 +394,13 @@ impl Characteristic for Detrended<'_> {
         self.inner.delay_span()
     }
 
+    /// The rate of the count's first pass (module docs, "The first pass").
     fn max_delay(&self) -> f64 {
-        self.inner.max_delay()
+        self.first_pass_delay
+    }
+
+    fn entry_delay(&self) -> f64 {
+        self.first_pass_delay
     }
 
     fn delay_type(&self) -> DelayType {
@@ -439,6 +500,7 @@ impl<'a> Detrended<'a> {
             poles: upper_half(poles),
             cache: HashMap::new(),
             hits: AtomicU64::new(0),
+            first_pass_delay: inner.max_delay(),
         }
     }
 }
@@ -454,6 +516,10 @@ mod tests {
     struct Planted {
         roots: Vec<Complex64>,
         calls: AtomicU64,
+        /// What it reports as its `max_delay` and `entry_delay` (0: none), as a determinant
+        /// whose Leibniz span is far above the delay of any one factor would.
+        span: f64,
+        entry: f64,
     }
 
     impl Planted {
@@ -461,6 +527,8 @@ mod tests {
             Self {
                 roots,
                 calls: AtomicU64::new(0),
+                span: 0.0,
+                entry: 0.0,
             }
         }
 
@@ -496,7 +564,10 @@ mod tests {
             0.0
         }
         fn max_delay(&self) -> f64 {
-            0.0
+            self.span
+        }
+        fn entry_delay(&self) -> f64 {
+            self.entry
         }
         fn delay_type(&self) -> DelayType {
             DelayType::Retarded
@@ -629,6 +700,57 @@ mod tests {
         );
         let sample = d.sample(s, false);
         assert!((sample.dh - out[1]).norm() <= 1e-12 * out[1].norm());
+    }
+
+    /// A first pass at the rate of one factor (`entry_delay`) instead of the span: the same,
+    /// planted count with good, poor or no deflation points, and fewer samples than the span's
+    /// first pass.
+    #[test]
+    fn the_first_pass_at_the_entry_rate_gives_the_count_of_h() {
+        let options = ArgumentOptions::default();
+        let mut seed = 31u64;
+        let (re_min, re_max, top) = (-0.055, 25.0, 25.0);
+        for trial in 0..6 {
+            let mut q = chain_like(200, 20.0, 1 + trial % 3, &mut seed);
+            let expected = q.inside(re_min, re_max, top);
+            let poles: Vec<Complex64> = match trial % 3 {
+                0 => Vec::new(),
+                // Most roots to 1e-8, some missing.
+                1 => q
+                    .roots
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| k % 7 != 0)
+                    .map(|(_, r)| *r + Complex64::from_polar(1e-8, 6.3 * rng(&mut seed)))
+                    .collect(),
+                // Poor: off by up to 1e-2, and spurious ones.
+                _ => {
+                    let mut p: Vec<Complex64> = q
+                        .roots
+                        .iter()
+                        .map(|r| {
+                            *r + Complex64::from_polar(1e-2 * rng(&mut seed), 6.3 * rng(&mut seed))
+                        })
+                        .collect();
+                    p.extend((0..20).map(|_| Complex64::new(-0.05, top * rng(&mut seed))));
+                    p
+                }
+            };
+            let mut evaluations = [0u64; 2];
+            for (k, entry) in [200.0, 0.5].into_iter().enumerate() {
+                q.span = 200.0;
+                q.entry = entry;
+                let (d, fit) = Detrended::fit(&q, re_min, re_max, top, 16, 24, &poles);
+                let d = d.expect("a fit");
+                let c = d.count_symmetric(re_min, re_max, top, &options).unwrap();
+                assert_eq!(c.count, expected, "trial {trial}, entry {entry}");
+                evaluations[k] = fit + c.evaluations - d.cache_hits();
+            }
+            assert!(
+                evaluations[1] < evaluations[0],
+                "trial {trial}: {evaluations:?}"
+            );
+        }
     }
 
     /// Whatever points `p` divides by (near roots, far from them, inside, outside, next to
