@@ -3,27 +3,10 @@
 //! delay in closed form, Wright's Hopf point and the sign of its Lyapunov coefficient; and the
 //! command's bad-input statuses.
 
-use std::process::Command;
+mod run_dde;
+use run_dde::{assert_input_errors, dde, json};
 
 use serde_json::Value;
-
-fn dde(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_dde"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("dde runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = dde(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON")
-}
 
 fn hopf_points(v: &Value) -> Vec<&Value> {
     v["special_points"]
@@ -265,10 +248,5 @@ fn bad_input_exits_2_naming_the_problem() {
             ".png",
         ),
     ];
-    for (args, needle) in cases {
-        let out = dde(args);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
-    }
+    assert_input_errors(cases);
 }

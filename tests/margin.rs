@@ -3,27 +3,9 @@
 //! 25 (1950) 226-232) and the delayed-feedback oscillator `x'' + 2 zeta x' + x = -k x(t - tau)`
 //! (the crossing delays of `|1 - w^2 + 2 i zeta w| = k`); and its bad-input statuses.
 
-use std::process::Command;
+mod run_dde;
+use run_dde::{assert_input_errors, dde, json};
 
-use serde_json::Value;
-
-fn dde(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_dde"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("dde runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = dde(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON")
-}
 
 /// `w cot w = a` on `(0, pi)` by bisection (`w cot w` decreases from 1 to `-inf` there).
 fn hayes_frequency(a: f64) -> f64 {
@@ -163,10 +145,5 @@ fn margin_bad_input_exits_2() {
             "--points",
         ),
     ];
-    for (args, needle) in cases {
-        let out = dde(args);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
-    }
+    assert_input_errors(cases);
 }

@@ -2,6 +2,9 @@
 //! numbers from outside the code: the Hopf normal form of Wright's equation, long simulations
 //! by the method of steps (DOP853) through the transient, and a second discretisation.
 
+mod run_dde;
+use run_dde::{assert_input_errors, dde};
+
 use std::f64::consts::PI;
 
 use integrators::{History, MethodOfStepsDop853, MethodOfStepsOptions, Output};
@@ -504,14 +507,6 @@ fn timings() {
     );
 }
 
-fn dde(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_dde"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("dde runs")
-}
-
 /// `dde orbits` on the example files: Wright's orbit at `alpha = 2` (`--at`) and Mackey-Glass's
 /// at `tau = 0.8` against long simulations; the first orbit's period near the Hopf period
 /// `2 pi / omega`; Mackey-Glass's period doubling on the way to `tau = 1.6`.
@@ -684,12 +679,7 @@ fn dde_orbits_bad_input_exits_2() {
             ".png",
         ),
     ];
-    for (args, needle) in cases {
-        let out = dde(args);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
-    }
+    assert_input_errors(cases);
 }
 
 /// DDE-BIFTOOL's neuron demo (`demo1_psol`): the orbits born at the Hopf point `a21 = 0.80712`

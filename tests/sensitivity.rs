@@ -4,30 +4,13 @@
 //! box), and for `x' = a x + b x(t - tau)` the closed form from `s - a - b e^{-s tau} = 0`:
 //! `ds/da = 1/D`, `ds/db = e^{-s tau}/D`, `ds/dtau = -b s e^{-s tau}/D`, `D = 1 + b tau e^{-s tau}`.
 
-use std::process::Command;
+mod run_dde;
+use run_dde::{dde, json};
 
 use num_complex::Complex64;
 use serde_json::Value;
 use spectral::roots::{finder_by_name, Region};
 use torsional_dr::problem::Problem;
-
-fn dde(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_dde"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("dde runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = dde(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON")
-}
 
 fn file(name: &str) -> String {
     format!("{}/{name}", env!("CARGO_MANIFEST_DIR"))
