@@ -6,7 +6,6 @@
 mod run_dde;
 use run_dde::{assert_input_errors, dde, json};
 
-
 /// `w cot w = a` on `(0, pi)` by bisection (`w cot w` decreases from 1 to `-inf` there).
 fn hayes_frequency(a: f64) -> f64 {
     let (mut lo, mut hi) = (1e-9, std::f64::consts::PI - 1e-12);

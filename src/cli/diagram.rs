@@ -1,16 +1,13 @@
 //! `dde continue --plot` and `dde orbits --plot`: a bifurcation diagram drawn with plotters. A
 //! chosen state (or its maximum and minimum over a period) against the parameter; stable parts
 //! solid blue, unstable parts dashed red, undecided parts dotted grey; special points marked and
-//! labelled. Same bundled font as [`super::plot`].
+//! labelled. The bundled font of [`super::plot`].
 
 use std::path::Path;
 
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 
 use super::CliError;
-
-static FONT: &[u8] = include_bytes!("../../figures/assets/DejaVuSans.ttf");
 
 /// One curve of the diagram: `(parameter, value)` with the stability of each point.
 pub(crate) struct Curve {
@@ -218,8 +215,7 @@ where
 /// [`super::plot::check_extension`] before any computation).
 pub(crate) fn draw(d: &Diagram, out: &Path) -> Result<(), CliError> {
     super::plot::check_extension(out)?;
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| CliError::failure("the bundled font cannot be parsed"))?;
+    super::plot::register_font()?;
     let size = (1000, 700);
     let result = if out.extension().and_then(|e| e.to_str()) == Some("svg") {
         render(d, SVGBackend::new(out, size).into_drawing_area())

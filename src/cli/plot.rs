@@ -122,12 +122,17 @@ where
     root.present().map_err(e)
 }
 
+/// Registers the bundled font as `sans-serif` for every plot of the command line. Registering
+/// twice is harmless; a font that does not parse is a build defect.
+pub(crate) fn register_font() -> Result<(), CliError> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| CliError::failure("the bundled font cannot be parsed"))
+}
+
 /// Draws `c` into `out` (PNG or SVG by its extension).
 pub(crate) fn draw(c: &Chart, out: &Path) -> Result<(), CliError> {
     check_extension(out)?;
-    // Registering twice is harmless; a font that does not parse is a build defect.
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| CliError::failure("the bundled font cannot be parsed"))?;
+    register_font()?;
     let size = (1000, 800);
     let result = if out.extension().and_then(|e| e.to_str()) == Some("svg") {
         render(c, SVGBackend::new(out, size).into_drawing_area())
